@@ -1,0 +1,31 @@
+// engine/aligned.hpp -- 64-byte aligned arrays for the structure-of-arrays stores.
+#pragma once
+
+#include <cstddef>
+#include <new>
+#include <vector>
+
+namespace blunt {
+
+inline constexpr std::size_t kAlign = 64;  // one cache line, one AVX-512 register
+
+template <class T>
+struct AlignedAllocator {
+  using value_type = T;
+  AlignedAllocator() noexcept = default;
+  template <class U>
+  AlignedAllocator(const AlignedAllocator<U>&) noexcept {}
+  T* allocate(std::size_t n) {
+    return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t(kAlign)));
+  }
+  void deallocate(T* p, std::size_t) noexcept { ::operator delete(p, std::align_val_t(kAlign)); }
+  template <class U>
+  bool operator==(const AlignedAllocator<U>&) const noexcept {
+    return true;
+  }
+};
+
+template <class T>
+using AlignedVector = std::vector<T, AlignedAllocator<T>>;
+
+}  // namespace blunt

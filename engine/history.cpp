@@ -1,0 +1,88 @@
+#include "engine/history.hpp"
+
+namespace blunt {
+
+namespace {
+const char* const kAxis[3] = {"x", "y", "z"};
+const char* const kVoigt[6] = {"xx", "yy", "zz", "xy", "yz", "zx"};
+}  // namespace
+
+HistoryRecorder::HistoryRecorder() {
+  columns_ = {{"time", "s"},          {"cycle", "-"},          {"dt", "s"},
+              {"E_kinetic", "J"},     {"E_internal", "J"},     {"E_hourglass", "J"},
+              {"W_external", "J"},    {"E_total", "J"},        {"E_error", "J"},
+              {"E_error_rel", "-"}};
+}
+
+void HistoryRecorder::add_probe(const HistoryProbe& p) {
+  probes_.push_back(p);
+  for (int c : p.components) {
+    switch (p.kind) {
+      case ProbeKind::Displacement:
+        columns_.push_back({p.label + ".u" + kAxis[c], "m"});
+        break;
+      case ProbeKind::Velocity:
+        columns_.push_back({p.label + ".v" + kAxis[c], "m/s"});
+        break;
+      case ProbeKind::Reaction:
+        columns_.push_back({p.label + ".F" + kAxis[c], "N"});
+        break;
+      case ProbeKind::Stress:
+        columns_.push_back({p.label + ".s" + kVoigt[c], "Pa"});
+        break;
+    }
+  }
+}
+
+int HistoryRecorder::column(const std::string& name) const {
+  for (std::size_t i = 0; i < columns_.size(); ++i)
+    if (columns_[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+EnergyBalance HistoryRecorder::sample(Solver& s) {
+  const EnergyBalance e = s.energy();
+  const Model& m = s.model();
+  data_.insert(data_.end(), {s.time(), static_cast<double>(s.cycle()), s.dt(), e.kinetic,
+                             e.internal, e.hourglass, e.external_work, e.total, e.error,
+                             e.relative_error});
+  for (const HistoryProbe& p : probes_) {
+    double acc[6] = {0, 0, 0, 0, 0, 0};
+    if (p.kind == ProbeKind::Stress) {
+      const ElementSet& es = m.registry.element_sets[static_cast<std::size_t>(p.set)];
+      double vsum = 0.0;
+      for (const ElementRef& r : es.elems) {
+        const HexGroup& g = m.groups[static_cast<std::size_t>(r.group)];
+        const auto i = static_cast<std::size_t>(r.index);
+        for (std::size_t c = 0; c < 6; ++c) acc[c] += g.vol[i] * g.sig[c][i];
+        vsum += g.vol[i];
+      }
+      for (double& a : acc) a = vsum > 0.0 ? a / vsum : 0.0;
+    } else {
+      const NodeSet& ns = m.registry.node_sets[static_cast<std::size_t>(p.set)];
+      const NodeStore& n = m.nodes;
+      for (std::int32_t j : ns.nodes) {
+        const auto i = static_cast<std::size_t>(j);
+        double pos[3], vel[3];
+        s.node_state(i, pos, vel);
+        if (p.kind == ProbeKind::Displacement) {
+          acc[0] += pos[0] - n.x0[i];
+          acc[1] += pos[1] - n.y0[i];
+          acc[2] += pos[2] - n.z0[i];
+        } else if (p.kind == ProbeKind::Velocity) {
+          for (int d = 0; d < 3; ++d) acc[d] += vel[d];
+        } else {
+          acc[0] += n.rx[i];
+          acc[1] += n.ry[i];
+          acc[2] += n.rz[i];
+        }
+      }
+      if (p.kind != ProbeKind::Reaction && !ns.nodes.empty())
+        for (double& a : acc) a /= static_cast<double>(ns.nodes.size());
+    }
+    for (int c : p.components) data_.push_back(acc[c]);
+  }
+  return e;
+}
+
+}  // namespace blunt

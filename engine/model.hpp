@@ -1,0 +1,161 @@
+// engine/model.hpp -- the component stores of a model: nodes, homogeneous hex groups, the
+// registry of parts and sets, and the node->corner map used by the deterministic assembly.
+//
+// Layout (design.md Sec. 3): one aligned array per scalar component. A hex group holds the
+// elements of one part (one material, one formulation, one hourglass setting); its arrays are
+// padded to a multiple of 8 elements so that every SIMD lane load is aligned. Corner forces live
+// in three global arrays; corner k of element e of group g is at g.corner_offset + k * g.num_pad + e.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "engine/aligned.hpp"
+#include "kernels/hex8_element.hpp"
+#include "kernels/materials/elastic.hpp"
+
+namespace blunt {
+
+inline constexpr std::size_t kPad = 8;  // element arrays padded to this many entries
+
+enum DofMask : std::uint8_t { kDofX = 1, kDofY = 2, kDofZ = 4, kDofAll = 7 };
+
+struct NodeStore {
+  AlignedVector<double> x, y, z;        // position, m
+  AlignedVector<double> x0, y0, z0;     // initial position, m
+  AlignedVector<double> vx, vy, vz;     // velocity at t_{n-1/2}, m/s
+  AlignedVector<double> fx, fy, fz;     // assembled force at t_n, N
+  AlignedVector<double> mass;           // lumped mass, kg
+  AlignedVector<double> inv_mass;       // 1/mass, 0 for a massless node, 1/kg
+  AlignedVector<double> vpx, vpy, vpz;  // prescribed velocity of constrained dofs, m/s
+  AlignedVector<double> rx, ry, rz;     // reaction force at constrained dofs at t_n, N
+  std::vector<std::uint8_t> bc;         // constrained dof mask (DofMask bits)
+  std::vector<std::int64_t> ext_id;     // stable external id
+
+  std::size_t size() const { return x.size(); }
+  void resize(std::size_t n);
+};
+
+using MaterialParams = std::variant<ElasticParams>;
+
+struct HexGroup {
+  int part = -1;  // index into Registry::parts
+  MaterialParams material;
+  HexControl control;  // bulk viscosity and hourglass settings (dt is set per cycle)
+  std::size_t num_elem = 0;
+  std::size_t num_pad = 0;     // num_elem rounded up to kPad
+  std::size_t corner_offset = 0;
+  std::array<AlignedVector<std::int32_t>, 8> conn;  // node index of corner k
+  std::array<AlignedVector<double>, 6> sig;         // Cauchy stress xx yy zz xy yz zx, Pa
+  std::array<AlignedVector<double>, 12> hgs;        // stiffness hourglass forces (4 modes x 3), N
+  AlignedVector<double> e_int;                      // internal energy, J
+  AlignedVector<double> e_hg;                       // hourglass energy, J
+  AlignedVector<double> mass;                       // element mass, kg
+  AlignedVector<double> vol;                        // current volume, m^3
+  AlignedVector<double> vol0;                       // initial volume, m^3
+  std::vector<std::int64_t> ext_id;                 // stable external id
+};
+
+struct Part {
+  std::int64_t id = 0;
+  std::string name;
+  std::string material;     // material name as given in the scene
+  std::vector<int> groups;  // indices into Model::groups
+  std::vector<std::int32_t> nodes;  // sorted, unique
+  std::size_t num_elem = 0;
+  double mass = 0.0;  // kg
+};
+
+struct NodeSet {
+  std::string name;
+  std::vector<std::int32_t> nodes;  // sorted, unique
+};
+
+struct ElementRef {
+  int group;
+  std::int32_t index;
+};
+
+struct ElementSet {
+  std::string name;
+  std::vector<ElementRef> elems;
+};
+
+struct Registry {
+  std::vector<Part> parts;
+  std::vector<NodeSet> node_sets;
+  std::vector<ElementSet> element_sets;
+  int find_part(const std::string& name) const;
+  int find_node_set(const std::string& name) const;
+  int find_element_set(const std::string& name) const;
+};
+
+// A prescribed-velocity boundary condition: its nodes, dofs and target values at full amplitude;
+// the amplitude ramps linearly from 0 to 1 over ramp_time (0: applied at once).
+struct VelocityBC {
+  std::string name;
+  std::vector<std::int32_t> nodes;
+  std::uint8_t dofs = 0;
+  std::vector<double> vx, vy, vz;  // per node, m/s
+  double ramp_time = 0.0;          // s
+};
+
+// A slice of one group processed as one task; begin is a multiple of kPad.
+struct HexChunk {
+  int group;
+  std::uint32_t begin, end;
+};
+
+struct Model {
+  NodeStore nodes;
+  std::vector<HexGroup> groups;
+  Registry registry;
+  std::vector<VelocityBC> velocity_bcs;
+
+  AlignedVector<double> cfx, cfy, cfz;     // corner forces, N
+  std::vector<std::int32_t> corner_ptr;    // node -> corner CSR offsets (size nodes + 1)
+  std::vector<std::int32_t> corner_index;  // flat corner-force index, in ascending order
+  std::vector<HexChunk> hex_chunks;
+  std::size_t num_node_chunks = 0;
+
+  static constexpr std::uint32_t kHexChunk = 128;    // elements per task
+  static constexpr std::uint32_t kNodeChunk = 1024;  // nodes per task
+
+  std::size_t num_elements() const;
+  std::size_t num_nodes() const { return nodes.size(); }
+  // Element external id and part name, for messages.
+  std::string describe_element(int group, std::size_t index) const;
+};
+
+// Builds a model: nodes, parts with their material and control, hexahedra. build() checks every
+// element (positive volume), lumps the mass, sets up groups, the corner map and the chunks.
+class ModelBuilder {
+ public:
+  std::int32_t add_node(double x, double y, double z, std::int64_t ext_id = -1);
+  int add_part(const std::string& name, const std::string& material_name,
+               const MaterialParams& material, const HexControl& control);
+  void add_hex(int part, const std::array<std::int32_t, 8>& conn, std::int64_t ext_id = -1);
+  std::size_t num_nodes() const { return px_.size(); }
+  const std::vector<std::array<std::int32_t, 8>>& part_hexes(int part) const {
+    return hexes_[static_cast<std::size_t>(part)];
+  }
+  Model build();
+
+ private:
+  std::vector<double> px_, py_, pz_;
+  std::vector<std::int64_t> node_ids_;
+  struct PartDef {
+    std::string name, material_name;
+    MaterialParams material;
+    HexControl control;
+  };
+  std::vector<PartDef> parts_;
+  std::vector<std::vector<std::array<std::int32_t, 8>>> hexes_;
+  std::vector<std::vector<std::int64_t>> hex_ids_;
+  std::int64_t next_elem_id_ = 1;
+};
+
+}  // namespace blunt

@@ -1,0 +1,184 @@
+#include "engine/passes.hpp"
+
+#include <algorithm>
+#include <limits>
+
+#include "engine/simd.hpp"
+#include "kernels/hex8_element.hpp"
+
+namespace blunt {
+
+namespace {
+
+// One element (T = double) or kLanes elements (T = Batch) starting at e.
+template <class T, class Mat>
+inline void hex_lanes(Model& m, HexGroup& g, const Mat& mat, const HexControl& ctl,
+                      std::size_t e, T& dt_out, T& vol_out) {
+  using simd::gather_as;
+  using simd::load_as;
+  const NodeStore& n = m.nodes;
+  T x[8], y[8], z[8], vx[8], vy[8], vz[8];
+  for (int k = 0; k < 8; ++k) {
+    const std::int32_t* idx = g.conn[static_cast<std::size_t>(k)].data() + e;
+    x[k] = gather_as<T>(n.x.data(), idx);
+    y[k] = gather_as<T>(n.y.data(), idx);
+    z[k] = gather_as<T>(n.z.data(), idx);
+    vx[k] = gather_as<T>(n.vx.data(), idx);
+    vy[k] = gather_as<T>(n.vy.data(), idx);
+    vz[k] = gather_as<T>(n.vz.data(), idx);
+  }
+  HexState<T> st;
+  st.sig = Sym6<T>{load_as<T>(g.sig[0].data() + e), load_as<T>(g.sig[1].data() + e),
+                   load_as<T>(g.sig[2].data() + e), load_as<T>(g.sig[3].data() + e),
+                   load_as<T>(g.sig[4].data() + e), load_as<T>(g.sig[5].data() + e)};
+  for (int a = 0; a < 4; ++a)
+    st.hgs[a] = Vec3<T>{load_as<T>(g.hgs[static_cast<std::size_t>(3 * a)].data() + e),
+                        load_as<T>(g.hgs[static_cast<std::size_t>(3 * a + 1)].data() + e),
+                        load_as<T>(g.hgs[static_cast<std::size_t>(3 * a + 2)].data() + e)};
+  st.e_int = load_as<T>(g.e_int.data() + e);
+  st.e_hg = load_as<T>(g.e_hg.data() + e);
+  const T mass = load_as<T>(g.mass.data() + e);
+
+  HexOutput<T> out;
+  hex8_update(x, y, z, vx, vy, vz, mass, mat, ctl, st, out);
+
+  using simd::store;
+  store(g.sig[0].data() + e, st.sig.xx);
+  store(g.sig[1].data() + e, st.sig.yy);
+  store(g.sig[2].data() + e, st.sig.zz);
+  store(g.sig[3].data() + e, st.sig.xy);
+  store(g.sig[4].data() + e, st.sig.yz);
+  store(g.sig[5].data() + e, st.sig.zx);
+  for (int a = 0; a < 4; ++a) {
+    store(g.hgs[static_cast<std::size_t>(3 * a)].data() + e, st.hgs[a].x);
+    store(g.hgs[static_cast<std::size_t>(3 * a + 1)].data() + e, st.hgs[a].y);
+    store(g.hgs[static_cast<std::size_t>(3 * a + 2)].data() + e, st.hgs[a].z);
+  }
+  store(g.e_int.data() + e, st.e_int);
+  store(g.e_hg.data() + e, st.e_hg);
+  store(g.vol.data() + e, out.volume);
+  const std::size_t base = g.corner_offset + e;
+  for (std::size_t k = 0; k < 8; ++k) {
+    store(m.cfx.data() + base + k * g.num_pad, out.fx[k]);
+    store(m.cfy.data() + base + k * g.num_pad, out.fy[k]);
+    store(m.cfz.data() + base + k * g.num_pad, out.fz[k]);
+  }
+  dt_out = out.dt;
+  vol_out = out.volume;
+}
+
+template <class Mat>
+void hex_chunk_typed(Model& m, HexGroup& g, const Mat& mat, const HexChunk& c, double dt,
+                     HexChunkResult& r, bool use_simd) {
+  HexControl ctl = g.control;
+  ctl.dt = dt;
+  double dt_min = std::numeric_limits<double>::infinity();
+  std::int32_t bad = -1;
+  std::size_t e = c.begin;
+#if BLUNT_ENABLE_SIMD
+  using simd::Batch;
+  constexpr std::size_t w = simd::kLanes;
+  if (use_simd) {
+    Batch bmin(std::numeric_limits<double>::infinity());
+    for (; e + w <= c.end; e += w) {
+      Batch dte, vol;
+      hex_lanes<Batch>(m, g, mat, ctl, e, dte, vol);
+      const auto good = (vol > Batch(0.0)) & (dte > Batch(0.0));
+      if (!xsimd::all(good) && bad < 0) {
+        for (std::size_t l = 0; l < w; ++l)
+          if (!(g.vol[e + l] > 0.0) || !(dte.get(l) > 0.0)) {
+            bad = static_cast<std::int32_t>(e + l);
+            break;
+          }
+      }
+      bmin = xsimd::min(bmin, dte);
+    }
+    alignas(64) double tmp[w];
+    bmin.store_aligned(tmp);
+    for (std::size_t l = 0; l < w; ++l) dt_min = std::min(dt_min, tmp[l]);
+  }
+#else
+  (void)use_simd;
+#endif
+  for (; e < c.end; ++e) {
+    double dte, vol;
+    hex_lanes<double>(m, g, mat, ctl, e, dte, vol);
+    if ((!(vol > 0.0) || !(dte > 0.0)) && bad < 0) bad = static_cast<std::int32_t>(e);
+    dt_min = std::min(dt_min, dte);
+  }
+  r.dt_min = dt_min;
+  r.bad = bad;
+  r.bad_volume = bad >= 0 ? g.vol[static_cast<std::size_t>(bad)] : 0.0;
+}
+
+}  // namespace
+
+void hex_force_chunk(Model& m, const HexChunk& c, double dt, HexChunkResult& r, bool use_simd) {
+  HexGroup& g = m.groups[static_cast<std::size_t>(c.group)];
+  std::visit([&](const auto& mat) { hex_chunk_typed(m, g, mat, c, dt, r, use_simd); },
+             g.material);
+}
+
+void node_assemble_chunk(Model& m, std::size_t chunk) {
+  NodeStore& n = m.nodes;
+  const std::size_t b = chunk * Model::kNodeChunk;
+  const std::size_t e = std::min(b + Model::kNodeChunk, n.size());
+  const std::int32_t* ptr = m.corner_ptr.data();
+  const std::int32_t* idx = m.corner_index.data();
+  const double* cx = m.cfx.data();
+  const double* cy = m.cfy.data();
+  const double* cz = m.cfz.data();
+  for (std::size_t i = b; i < e; ++i) {
+    double fx = 0.0, fy = 0.0, fz = 0.0;
+    for (std::int32_t j = ptr[i]; j < ptr[i + 1]; ++j) {  // why: fixed order, no atomics
+      const std::int32_t k = idx[j];
+      fx += cx[k];
+      fy += cy[k];
+      fz += cz[k];
+    }
+    n.fx[i] = fx;
+    n.fy[i] = fy;
+    n.fz[i] = fz;
+  }
+}
+
+void node_integrate_chunk(Model& m, std::size_t chunk, double dt_prev, double dt_next,
+                          NodeChunkResult& r) {
+  NodeStore& n = m.nodes;
+  const std::size_t b = chunk * Model::kNodeChunk;
+  const std::size_t e = std::min(b + Model::kNodeChunk, n.size());
+  const double dt_mid = 0.5 * (dt_prev + dt_next);
+  const double inv_dt_mid = 1.0 / dt_mid;
+  double ke = 0.0, wb = 0.0, wa = 0.0;
+  for (std::size_t i = b; i < e; ++i) {
+    const double im = n.inv_mass[i], mass = n.mass[i];
+    const std::uint8_t bc = n.bc[i];
+    double v0[3] = {n.vx[i], n.vy[i], n.vz[i]};
+    const double f[3] = {n.fx[i], n.fy[i], n.fz[i]};
+    const double vp[3] = {n.vpx[i], n.vpy[i], n.vpz[i]};
+    double v1[3], rf[3];
+    for (int d = 0; d < 3; ++d) {
+      const bool con = (bc >> d) & 1u;
+      v1[d] = con ? vp[d] : v0[d] + dt_mid * (f[d] * im);
+      rf[d] = con ? mass * (v1[d] - v0[d]) * inv_dt_mid - f[d] : 0.0;
+    }
+    ke += 0.25 * mass * (v0[0] * v0[0] + v0[1] * v0[1] + v0[2] * v0[2] + v1[0] * v1[0] +
+                         v1[1] * v1[1] + v1[2] * v1[2]);
+    wb += 0.5 * dt_prev * (rf[0] * v0[0] + rf[1] * v0[1] + rf[2] * v0[2]);
+    wa += 0.5 * dt_next * (rf[0] * v1[0] + rf[1] * v1[1] + rf[2] * v1[2]);
+    n.vx[i] = v1[0];
+    n.vy[i] = v1[1];
+    n.vz[i] = v1[2];
+    n.rx[i] = rf[0];
+    n.ry[i] = rf[1];
+    n.rz[i] = rf[2];
+    n.x[i] += dt_next * v1[0];
+    n.y[i] += dt_next * v1[1];
+    n.z[i] += dt_next * v1[2];
+  }
+  r.kinetic = ke;
+  r.w_before = wb;
+  r.w_after = wa;
+}
+
+}  // namespace blunt

@@ -1,0 +1,92 @@
+// engine/simd.hpp -- the lane types the passes instantiate kernels with, and their memory ops.
+//
+// Kernels never include xsimd; passes do, through this header. `Batch` is xsimd's default batch
+// of doubles for the compile flags (AVX-512: 8 lanes, AVX2: 4, SSE2: 2). With BLUNT_ENABLE_SIMD
+// off the batch path is compiled out and every element takes the scalar path.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "kernels/math.hpp"
+
+#if BLUNT_ENABLE_SIMD
+#include <xsimd/xsimd.hpp>
+#if defined(__AVX512F__) || defined(__AVX2__)
+#include <immintrin.h>
+#endif
+#endif
+
+namespace blunt::simd {
+
+#if BLUNT_ENABLE_SIMD
+using Batch = xsimd::batch<double>;
+inline constexpr std::size_t kLanes = Batch::size;
+#else
+using Batch = double;
+inline constexpr std::size_t kLanes = 1;
+#endif
+
+template <class T>
+inline constexpr std::size_t lanes_v = 1;
+#if BLUNT_ENABLE_SIMD
+template <>
+inline constexpr std::size_t lanes_v<Batch> = kLanes;
+#endif
+
+// load/store of kLanes consecutive values (aligned when the index is a multiple of the width)
+inline double load(const double* p) { return *p; }
+inline void store(double* p, double v) { *p = v; }
+inline double gather(const double* base, const std::int32_t* idx) { return base[*idx]; }
+inline bool any(bool b) { return b; }
+
+#if BLUNT_ENABLE_SIMD
+template <class T>
+inline T load_as(const double* p);
+template <>
+inline double load_as<double>(const double* p) {
+  return *p;
+}
+template <>
+inline Batch load_as<Batch>(const double* p) {
+  return Batch::load_aligned(p);
+}
+inline void store(double* p, const Batch& v) { v.store_aligned(p); }
+inline Batch gather_batch(const double* base, const std::int32_t* idx) {
+#if defined(__AVX512F__)
+  static_assert(kLanes == 8);
+  const __m256i vi = _mm256_load_si256(reinterpret_cast<const __m256i*>(idx));
+  return Batch(_mm512_i32gather_pd(vi, base, 8));
+#elif defined(__AVX2__)
+  static_assert(kLanes == 4);
+  const __m128i vi = _mm_load_si128(reinterpret_cast<const __m128i*>(idx));
+  return Batch(_mm256_i32gather_pd(base, vi, 8));
+#else
+  alignas(64) double tmp[kLanes];
+  for (std::size_t l = 0; l < kLanes; ++l) tmp[l] = base[idx[l]];
+  return Batch::load_aligned(tmp);
+#endif
+}
+template <class T>
+inline T gather_as(const double* base, const std::int32_t* idx);
+template <>
+inline double gather_as<double>(const double* base, const std::int32_t* idx) {
+  return base[*idx];
+}
+template <>
+inline Batch gather_as<Batch>(const double* base, const std::int32_t* idx) {
+  return gather_batch(base, idx);
+}
+inline bool any(const xsimd::batch_bool<double>& b) { return xsimd::any(b); }
+#else
+template <class T>
+inline T load_as(const double* p) {
+  return *p;
+}
+template <class T>
+inline T gather_as(const double* base, const std::int32_t* idx) {
+  return base[*idx];
+}
+#endif
+
+}  // namespace blunt::simd

@@ -1,0 +1,196 @@
+#include "engine/solver.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "engine/error.hpp"
+
+namespace blunt {
+
+namespace {
+double ramp_factor(const VelocityBC& bc, double t) {
+  if (bc.ramp_time <= 0.0) return 1.0;
+  return std::clamp(t / bc.ramp_time, 0.0, 1.0);
+}
+
+void write_targets(Model& m, const VelocityBC& bc, double amp) {
+  NodeStore& n = m.nodes;
+  for (std::size_t j = 0; j < bc.nodes.size(); ++j) {
+    const auto i = static_cast<std::size_t>(bc.nodes[j]);
+    if (bc.dofs & kDofX) n.vpx[i] = amp * bc.vx[j];
+    if (bc.dofs & kDofY) n.vpy[i] = amp * bc.vy[j];
+    if (bc.dofs & kDofZ) n.vpz[i] = amp * bc.vz[j];
+  }
+}
+}  // namespace
+
+void apply_velocity_bcs(Model& m) {
+  NodeStore& n = m.nodes;
+  for (const VelocityBC& bc : m.velocity_bcs) {
+    for (std::int32_t i : bc.nodes) n.bc[static_cast<std::size_t>(i)] |= bc.dofs;
+    write_targets(m, bc, ramp_factor(bc, 0.0));
+  }
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    if (n.bc[i] & kDofX) n.vx[i] = n.vpx[i];
+    if (n.bc[i] & kDofY) n.vy[i] = n.vpy[i];
+    if (n.bc[i] & kDofZ) n.vz[i] = n.vpz[i];
+  }
+}
+
+Solver::Solver(Model& model, Executor& exec, const SolverOptions& options)
+    : model_(model), exec_(exec), opt_(options) {
+  pass_hex_ = exec_.pass_id("hex.internal_force");
+  pass_assemble_ = exec_.pass_id("node.assemble");
+  pass_integrate_ = exec_.pass_id("node.integrate");
+  pass_bc_ = exec_.pass_id("bc.velocity");
+  pass_energy_ = exec_.pass_id("energy.reduce");
+  hex_results_.resize(model_.hex_chunks.size());
+  node_results_.resize(model_.num_node_chunks);
+  chunk_energy_.resize(2 * model_.hex_chunks.size());
+}
+
+void Solver::element_pass(double dt) {
+  exec_.run(pass_hex_, model_.hex_chunks.size(), [&](std::size_t c) {
+    hex_force_chunk(model_, model_.hex_chunks[c], dt, hex_results_[c]);
+  });
+}
+
+std::vector<double> Solver::element_time_steps() {
+  element_pass(0.0);
+  std::vector<double> dt(model_.groups.size(), std::numeric_limits<double>::infinity());
+  for (std::size_t c = 0; c < hex_results_.size(); ++c) {
+    const auto g = static_cast<std::size_t>(model_.hex_chunks[c].group);
+    dt[g] = std::min(dt[g], hex_results_[c].dt_min);
+  }
+  return dt;
+}
+
+void Solver::apply_velocity_targets(double t) {
+  const auto t0 = std::chrono::steady_clock::now();
+  for (const VelocityBC& bc : model_.velocity_bcs)
+    if (bc.ramp_time > 0.0) write_targets(model_, bc, ramp_factor(bc, t));
+  exec_.add_time(pass_bc_, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+}
+
+void Solver::step() {
+  if (started_) {
+    t_ = last_step_ ? opt_.t_end : t_ + dt_next_;
+    dt_prev_ = dt_next_;
+    ++cycle_;
+  }
+  started_ = true;
+
+  // 1-2. element forces at t_n and failure check
+  element_pass(dt_prev_);
+  double dt_min = std::numeric_limits<double>::infinity();
+  int dt_chunk = -1;
+  for (std::size_t c = 0; c < hex_results_.size(); ++c) {
+    const HexChunkResult& r = hex_results_[c];
+    if (r.bad >= 0) {
+      const HexChunk& ch = model_.hex_chunks[c];
+      std::ostringstream s;
+      s << model_.describe_element(ch.group, static_cast<std::size_t>(r.bad));
+      if (!(r.bad_volume > 0.0))
+        s << " is inverted or degenerate (volume " << r.bad_volume << " m^3)";
+      else
+        s << " has a non-finite or non-positive time step (NaN in its nodes or state)";
+      s << " at cycle " << cycle_ << ", time " << t_ << " s";
+      throw SolverFailure(s.str(), cycle_, t_);
+    }
+    if (r.dt_min < dt_min) {
+      dt_min = r.dt_min;
+      dt_chunk = static_cast<int>(c);
+    }
+  }
+  dt_stable_ = opt_.dt_safety * dt_min;
+  dt_part_ = dt_chunk >= 0
+                 ? model_.groups[static_cast<std::size_t>(model_.hex_chunks[static_cast<std::size_t>(dt_chunk)].group)].part
+                 : -1;
+  // 3. next step
+  double dt = opt_.dt_fixed > 0.0 ? opt_.dt_fixed : dt_stable_;
+  if (!(dt > 0.0) || !std::isfinite(dt)) {
+    std::ostringstream s;
+    s << "time step " << dt << " s is not positive and finite at cycle " << cycle_ << ", time "
+      << t_ << " s";
+    throw SolverFailure(s.str(), cycle_, t_);
+  }
+  last_step_ = opt_.t_end > 0.0 && t_ < opt_.t_end && dt >= opt_.t_end - t_;
+  if (last_step_) dt = opt_.t_end - t_;
+  dt_next_ = dt;
+
+  // 4-6. nodes
+  exec_.run(pass_assemble_, model_.num_node_chunks,
+            [&](std::size_t c) { node_assemble_chunk(model_, c); });
+  apply_velocity_targets(t_ + 0.5 * dt_next_);
+  exec_.run(pass_integrate_, model_.num_node_chunks, [&](std::size_t c) {
+    node_integrate_chunk(model_, c, dt_prev_, dt_next_, node_results_[c]);
+  });
+  double ke = 0.0, wb = 0.0, wa = 0.0;
+  for (const NodeChunkResult& r : node_results_) {  // why: fixed-order sum
+    ke += r.kinetic;
+    wb += r.w_before;
+    wa += r.w_after;
+  }
+  if (!std::isfinite(ke)) {
+    std::ostringstream s;
+    s << "kinetic energy is not finite at cycle " << cycle_ << ", time " << t_ << " s";
+    throw SolverFailure(s.str(), cycle_, t_);
+  }
+  kinetic_n_ = ke;
+  w_n_ = w_acc_ + wb;
+  w_acc_ += wb + wa;
+  if (!have_e0_) energy();  // why: the balance is measured against the state at t_0
+}
+
+bool Solver::finished() const {
+  if (opt_.max_cycles > 0 && cycle_ + 1 >= opt_.max_cycles) return true;
+  return started_ && t_ >= opt_.t_end;
+}
+
+EnergyBalance Solver::energy() {
+  exec_.run(pass_energy_, model_.hex_chunks.size(), [&](std::size_t c) {
+    const HexChunk& ch = model_.hex_chunks[c];
+    const HexGroup& g = model_.groups[static_cast<std::size_t>(ch.group)];
+    double ei = 0.0, eh = 0.0;
+    for (std::size_t e = ch.begin; e < ch.end; ++e) {
+      ei += g.e_int[e];
+      eh += g.e_hg[e];
+    }
+    chunk_energy_[2 * c] = ei;
+    chunk_energy_[2 * c + 1] = eh;
+  });
+  EnergyBalance b;
+  for (std::size_t c = 0; c < model_.hex_chunks.size(); ++c) {
+    b.internal += chunk_energy_[2 * c];
+    b.hourglass += chunk_energy_[2 * c + 1];
+  }
+  b.kinetic = kinetic_n_;
+  b.external_work = w_n_;
+  b.total = b.kinetic + b.internal + b.hourglass;
+  if (!have_e0_) {
+    e0_ = b.total - b.external_work;
+    have_e0_ = true;
+  }
+  b.error = b.total - e0_ - b.external_work;
+  const double scale = std::max({std::abs(e0_), std::abs(b.external_work), std::abs(b.total),
+                                 std::numeric_limits<double>::min()});
+  b.relative_error = b.error / scale;
+  return b;
+}
+
+void Solver::node_state(std::size_t i, double pos[3], double vel[3]) const {
+  const NodeStore& n = model_.nodes;
+  const double dt_mid = 0.5 * (dt_prev_ + dt_next_);
+  const double v[3] = {n.vx[i], n.vy[i], n.vz[i]};
+  const double x[3] = {n.x[i], n.y[i], n.z[i]};
+  const double f[3] = {n.fx[i] + n.rx[i], n.fy[i] + n.ry[i], n.fz[i] + n.rz[i]};
+  for (int d = 0; d < 3; ++d) {
+    pos[d] = x[d] - dt_next_ * v[d];
+    vel[d] = v[d] - 0.5 * dt_mid * f[d] * n.inv_mass[i];
+  }
+}
+
+}  // namespace blunt

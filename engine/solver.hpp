@@ -1,0 +1,95 @@
+// engine/solver.hpp -- the explicit central-difference time loop.
+//
+// One call of step() is one cycle at t_n (design.md Sec. 5):
+//   1. hex.internal_force: stresses sigma_n, corner forces, element time steps (x_n, v_{n-1/2})
+//   2. failure check: an inverted/degenerate element or a non-finite value stops the run
+//   3. dt_{n+1/2} = safety * min(element estimates) (or the fixed step), clipped to end on t_end
+//   4. node.assemble: f_n = sum of corner forces in a fixed order
+//   5. prescribed-velocity targets at t_{n+1/2}
+//   6. node.integrate: v_{n+1/2} = v_{n-1/2} + dt_mid f_n / m, constrained dofs prescribed
+//      (reactions r_n), x_{n+1} = x_n + dt_{n+1/2} v_{n+1/2}; kinetic energy and reaction work
+// After step() the solver reports the state at t_n: time(), energy(), reactions, stresses.
+// The next step() first moves to t_{n+1}.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "engine/executor.hpp"
+#include "engine/model.hpp"
+#include "engine/passes.hpp"
+
+namespace blunt {
+
+struct SolverOptions {
+  double t_end = 0.0;       // s
+  double dt_safety = 0.9;   // fraction of the element stability limit
+  double dt_fixed = 0.0;    // s; > 0 replaces the automatic step
+  std::int64_t max_cycles = 0;  // 0: no limit
+};
+
+struct EnergyBalance {
+  double kinetic = 0.0;        // J
+  double internal = 0.0;       // J (includes bulk-viscosity work)
+  double hourglass = 0.0;      // J
+  double external_work = 0.0;  // J, work done on the model by prescribed motion
+  double total = 0.0;          // kinetic + internal + hourglass, J
+  double error = 0.0;          // total - total_0 - external_work, J
+  double relative_error = 0.0;
+};
+
+class Solver {
+ public:
+  Solver(Model& model, Executor& exec, const SolverOptions& options);
+
+  void step();
+  bool finished() const;
+
+  double time() const { return t_; }
+  std::int64_t cycle() const { return cycle_; }
+  double dt() const { return dt_next_; }       // dt_{n+1/2}, s
+  double dt_prev() const { return dt_prev_; }  // dt_{n-1/2}, s
+  double dt_stable() const { return dt_stable_; }  // safety * min element estimate, s
+  int dt_limiting_part() const { return dt_part_; }
+  const Model& model() const { return model_; }
+  Model& model() { return model_; }
+  const SolverOptions& options() const { return opt_; }
+  Executor& executor() { return exec_; }
+
+  EnergyBalance energy();
+  // Position and velocity of node i at t_n (reconstructed from the leapfrog state).
+  void node_state(std::size_t i, double pos[3], double vel[3]) const;
+
+  // Runs the element pass at the current state with dt = 0 (no state change) and returns the
+  // stable time step per group (without the safety factor), s.
+  std::vector<double> element_time_steps();
+
+ private:
+  void element_pass(double dt);
+  void apply_velocity_targets(double t);
+
+  Model& model_;
+  Executor& exec_;
+  SolverOptions opt_;
+  int pass_hex_, pass_assemble_, pass_integrate_, pass_energy_, pass_bc_;
+  std::vector<HexChunkResult> hex_results_;
+  std::vector<NodeChunkResult> node_results_;
+  std::vector<double> chunk_energy_;
+  double t_ = 0.0;
+  double dt_prev_ = 0.0, dt_next_ = 0.0, dt_stable_ = 0.0;
+  int dt_part_ = -1;
+  std::int64_t cycle_ = 0;
+  bool started_ = false;
+  bool last_step_ = false;
+  double w_acc_ = 0.0;      // reaction work up to t_{n-1/2}
+  double w_n_ = 0.0;        // reaction work up to t_n
+  double kinetic_n_ = 0.0;  // kinetic energy at t_n
+  bool have_e0_ = false;
+  double e0_ = 0.0;
+};
+
+// Applies the prescribed-velocity conditions' dof masks and their t = 0 values to the nodes
+// (constrained dofs start at their prescribed velocity).
+void apply_velocity_bcs(Model& m);
+
+}  // namespace blunt

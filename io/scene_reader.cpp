@@ -1,0 +1,654 @@
+#include "io/scene_reader.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+#include "engine/error.hpp"
+#include "io/units.hpp"
+
+namespace blunt {
+
+namespace {
+
+using units::Dim;
+
+struct Ctx {
+  std::string file;
+  std::string system;  // unit system for bare numbers; empty: units required
+};
+
+std::string kind_name(const Dim& d) {
+  if (d == units::kLength) return "a length";
+  if (d == units::kMass) return "a mass";
+  if (d == units::kTime) return "a time";
+  if (d == units::kVelocity) return "a velocity";
+  if (d == units::kRate) return "a rate";
+  if (d == units::kDensity) return "a density";
+  if (d == units::kPressure) return "a pressure";
+  if (d == units::kForce) return "a force";
+  if (d == units::kEnergy) return "an energy";
+  return "a dimensionless number";
+}
+
+// A table being read: remembers which keys were used so that finish() can reject the others.
+class Tab {
+ public:
+  Tab(const toml::table& t, std::string path, const Ctx& ctx)
+      : t_(t), path_(std::move(path)), ctx_(ctx) {}
+
+  const std::string& path() const { return path_; }
+  std::string key_path(std::string_view k) const {
+    return path_.empty() ? std::string(k) : path_ + "." + std::string(k);
+  }
+
+  [[noreturn]] void fail_at(const toml::node* n, std::string_view key, const std::string& msg) const {
+    const toml::source_region& r = n ? n->source() : t_.source();
+    std::ostringstream s;
+    s << ctx_.file << ":" << r.begin.line << ":" << r.begin.column << ": error: ";
+    if (!key.empty()) s << key_path(key) << ": ";
+    s << msg;
+    throw InputError(s.str());
+  }
+  [[noreturn]] void fail(std::string_view key, const std::string& msg) const {
+    fail_at(t_.get(key), key, msg);
+  }
+
+  SourceLoc loc(std::string_view key = {}) const {
+    const toml::node* n = key.empty() ? nullptr : t_.get(key);
+    return {ctx_.file, static_cast<int>((n ? n->source() : t_.source()).begin.line),
+            key.empty() ? path_ : key_path(key)};
+  }
+
+  const toml::node* get(std::string_view key) {
+    used_.insert(std::string(key));
+    return t_.get(key);
+  }
+  bool has(std::string_view key) const { return t_.contains(key); }
+
+  const toml::node& require(std::string_view key) {
+    const toml::node* n = get(key);
+    if (!n) fail_at(nullptr, key, "missing required key");
+    return *n;
+  }
+
+  std::string str(std::string_view key, const std::string& def, bool required = false) {
+    const toml::node* n = required ? &require(key) : get(key);
+    if (!n) return def;
+    if (!n->is_string()) fail_at(n, key, "expected a string, got " + type_name(*n));
+    return std::string(*n->value<std::string>());
+  }
+
+  double number(std::string_view key, double def, bool required = false) {
+    const toml::node* n = required ? &require(key) : get(key);
+    if (!n) return def;
+    if (!n->is_number()) fail_at(n, key, "expected a number, got " + type_name(*n));
+    return *n->value<double>();
+  }
+
+  std::int64_t integer(std::string_view key, std::int64_t def, bool required = false) {
+    const toml::node* n = required ? &require(key) : get(key);
+    if (!n) return def;
+    if (!n->is_integer()) fail_at(n, key, "expected an integer, got " + type_name(*n));
+    return *n->value<std::int64_t>();
+  }
+
+  bool boolean(std::string_view key, bool def) {
+    const toml::node* n = get(key);
+    if (!n) return def;
+    if (!n->is_boolean()) fail_at(n, key, "expected true or false, got " + type_name(*n));
+    return *n->value<bool>();
+  }
+
+  // A quantity of dimension d from a string with unit or a bare number.
+  double quantity_of(const toml::node& n, std::string_view key, const Dim& d) const {
+    if (n.is_number()) {
+      const double v = *n.value<double>();
+      if (d == units::kDimensionless || v == 0.0) return v;
+      double scale;
+      if (!ctx_.system.empty() && units::system_scale(ctx_.system, d, scale)) return v * scale;
+      std::ostringstream s;
+      s << "needs a unit: write it as a string, e.g. \"" << v << " " << units::si_name(d)
+        << "\", or declare units = \"SI\" in [scene]";
+      fail_at(&n, key, s.str());
+    }
+    if (!n.is_string())
+      fail_at(&n, key, "expected " + kind_name(d) + " (a string such as \"10 " +
+                           units::si_name(d) + "\"), got " + type_name(n));
+    const std::string text(*n.value<std::string>());
+    units::Quantity q;
+    std::string err;
+    if (!units::parse_quantity(text, q, err)) fail_at(&n, key, err);
+    if (q.dim == units::kDimensionless && d != units::kDimensionless) {
+      // a bare number in a string: same rule as a bare number
+      double scale;
+      if (q.value == 0.0) return 0.0;
+      if (!ctx_.system.empty() && units::system_scale(ctx_.system, d, scale)) return q.value * scale;
+      fail_at(&n, key, "'" + text + "' needs a unit (" + kind_name(d) + ", e.g. " +
+                           units::si_name(d) + ")");
+    }
+    if (!(q.dim == d))
+      fail_at(&n, key, "'" + text + "' is " + kind_name(q.dim) + " (" + units::si_name(q.dim) +
+                           ") but " + kind_name(d) + " (" + units::si_name(d) + ") is expected");
+    return q.value;
+  }
+
+  double quantity(std::string_view key, const Dim& d, double def, bool required = false) {
+    const toml::node* n = required ? &require(key) : get(key);
+    if (!n) return def;
+    return quantity_of(*n, key, d);
+  }
+
+  // Three components: an array of three quantities, or one string "x y z unit".
+  std::array<double, 3> vec3(std::string_view key, const Dim& d, std::array<double, 3> def,
+                             bool required = false) {
+    const toml::node* n = required ? &require(key) : get(key);
+    if (!n) return def;
+    std::array<double, 3> v{};
+    if (const toml::array* a = n->as_array()) {
+      if (a->size() != 3) fail_at(n, key, "expected 3 components, got " + std::to_string(a->size()));
+      for (std::size_t i = 0; i < 3; ++i) v[i] = quantity_of(*a->get(i), key, d);
+      return v;
+    }
+    if (n->is_string()) {
+      std::istringstream s(std::string(*n->value<std::string>()));
+      double c[3];
+      std::string unit;
+      if (!(s >> c[0] >> c[1] >> c[2])) fail_at(n, key, "expected \"x y z unit\" or an array of 3");
+      std::getline(s, unit);
+      for (std::size_t i = 0; i < 3; ++i) {
+        units::Quantity q;
+        std::string err;
+        std::ostringstream one;
+        one.precision(17);
+        one << c[i] << " " << unit;
+        if (!units::parse_quantity(one.str(), q, err)) fail_at(n, key, err);
+        if (!(q.dim == d) && !(q.dim == units::kDimensionless && c[i] == 0.0))
+          fail_at(n, key, "is " + kind_name(q.dim) + " (" + units::si_name(q.dim) + ") but " +
+                              kind_name(d) + " (" + units::si_name(d) + ") is expected");
+        v[i] = q.value;
+      }
+      return v;
+    }
+    fail_at(n, key, "expected an array of 3 components, got " + type_name(*n));
+  }
+
+  Tab sub(std::string_view key, bool required = false) {
+    const toml::node* n = required ? &require(key) : get(key);
+    if (!n) return Tab(empty_, key_path(key), ctx_);
+    if (!n->is_table()) fail_at(n, key, "expected a table, got " + type_name(*n));
+    return Tab(*n->as_table(), key_path(key), ctx_);
+  }
+
+  // Keys of the sub-tables in declaration order (for [parts.NAME] and the like).
+  std::vector<std::string> keys_in_order() const {
+    std::vector<std::pair<std::size_t, std::string>> k;
+    for (auto&& [key, node] : t_) k.emplace_back(node.source().begin.line, std::string(key.str()));
+    std::sort(k.begin(), k.end());
+    std::vector<std::string> out;
+    for (auto& p : k) out.push_back(p.second);
+    return out;
+  }
+
+  void finish() const {
+    for (auto&& [key, node] : t_)
+      if (!used_.count(std::string(key.str())))
+        fail_at(&node, key.str(), "unknown key (check its spelling against scenes/README.md)");
+  }
+
+  static std::string type_name(const toml::node& n) {
+    switch (n.type()) {
+      case toml::node_type::string: return "a string";
+      case toml::node_type::integer: return "an integer";
+      case toml::node_type::floating_point: return "a number";
+      case toml::node_type::boolean: return "a boolean";
+      case toml::node_type::array: return "an array";
+      case toml::node_type::table: return "a table";
+      default: return "a date/time";
+    }
+  }
+
+  const toml::table& table() const { return t_; }
+
+ private:
+  inline static const toml::table empty_{};
+  const toml::table& t_;
+  std::string path_;
+  const Ctx& ctx_;
+  std::set<std::string> used_;
+};
+
+template <class V>
+int index_of(const V& v, const std::string& name) {
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (v[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+template <class V>
+std::string names_of(const V& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x.name;
+  return s.empty() ? "none defined" : "known: " + s;
+}
+
+std::vector<int> read_part_list(Tab& t, std::string_view key, const SceneSpec& spec) {
+  std::vector<int> out;
+  const toml::node* n = t.get(key);
+  if (!n) return out;
+  std::vector<std::pair<const toml::node*, std::string>> names;
+  if (n->is_string()) {
+    names.emplace_back(n, std::string(*n->value<std::string>()));
+  } else if (const toml::array* a = n->as_array()) {
+    for (const toml::node& x : *a) {
+      if (!x.is_string()) t.fail_at(&x, key, "expected part names (strings)");
+      names.emplace_back(&x, std::string(*x.value<std::string>()));
+    }
+  } else {
+    t.fail_at(n, key, "expected a part name or an array of part names");
+  }
+  for (auto& [node, name] : names) {
+    const int p = index_of(spec.parts, name);
+    if (p < 0) t.fail_at(node, key, "unknown part '" + name + "' (" + names_of(spec.parts) + ")");
+    out.push_back(p);
+  }
+  return out;
+}
+
+BoxSpec read_box(Tab t) {
+  BoxSpec b;
+  b.min = t.vec3("min", units::kLength, {}, true);
+  b.max = t.vec3("max", units::kLength, {}, true);
+  for (int i = 0; i < 3; ++i)
+    if (b.min[static_cast<std::size_t>(i)] > b.max[static_cast<std::size_t>(i)])
+      t.fail("max", "box max is below box min");
+  t.finish();
+  return b;
+}
+
+VelocityField read_field(Tab& t) {
+  VelocityField f;
+  f.velocity = t.vec3("velocity", units::kVelocity, {});
+  f.origin = t.vec3("origin", units::kLength, {});
+  if (const toml::node* n = t.get("gradient")) {
+    const toml::array* a = n->as_array();
+    if (!a || a->size() != 3) t.fail_at(n, "gradient", "expected a 3x3 array (rows), in 1/s");
+    for (std::size_t i = 0; i < 3; ++i) {
+      const toml::array* row = a->get(i)->as_array();
+      if (!row || row->size() != 3) t.fail_at(a->get(i), "gradient", "expected a row of 3");
+      for (std::size_t j = 0; j < 3; ++j)
+        f.gradient[i][j] = t.quantity_of(*row->get(j), "gradient", units::kRate);
+    }
+  }
+  return f;
+}
+
+int node_set_ref(Tab& t, std::string_view key, const SceneSpec& spec, bool required) {
+  const std::string name = t.str(key, "", required);
+  if (name.empty()) return -1;
+  const int i = index_of(spec.node_sets, name);
+  if (i < 0) t.fail(key, "unknown node set '" + name + "' (" + names_of(spec.node_sets) + ")");
+  return i;
+}
+
+std::uint8_t read_dofs(Tab& t) {
+  const std::string s = t.str("dofs", "xyz");
+  std::uint8_t m = 0;
+  for (char c : s) {
+    if (c == 'x') m |= kDofX;
+    else if (c == 'y') m |= kDofY;
+    else if (c == 'z') m |= kDofZ;
+    else t.fail("dofs", "'" + s + "' must be made of x, y and z");
+  }
+  if (m == 0) t.fail("dofs", "no direction given");
+  return m;
+}
+
+std::vector<int> read_components(Tab& t, bool stress) {
+  static const char* const axis[3] = {"x", "y", "z"};
+  static const char* const voigt[6] = {"xx", "yy", "zz", "xy", "yz", "zx"};
+  std::vector<std::string> items;
+  const toml::node* n = t.get("components");
+  if (!n) {
+    items = stress ? std::vector<std::string>{"xx", "yy", "zz", "xy", "yz", "zx"}
+                   : std::vector<std::string>{"x", "y", "z"};
+  } else if (n->is_string()) {
+    const std::string s(*n->value<std::string>());
+    if (stress) {
+      std::istringstream is(s);
+      std::string w;
+      while (is >> w) items.push_back(w);
+    } else {
+      for (char c : s) items.emplace_back(1, c);
+    }
+  } else if (const toml::array* a = n->as_array()) {
+    for (const toml::node& x : *a) {
+      if (!x.is_string()) t.fail_at(&x, "components", "expected strings");
+      items.emplace_back(*x.value<std::string>());
+    }
+  } else {
+    t.fail_at(n, "components", "expected a string or an array of strings");
+  }
+  std::vector<int> out;
+  for (const std::string& it : items) {
+    int found = -1;
+    const int count = stress ? 6 : 3;
+    for (int i = 0; i < count; ++i)
+      if (it == (stress ? voigt[i] : axis[i])) found = i;
+    if (found < 0)
+      t.fail("components", "unknown component '" + it + "' (use " +
+                               (stress ? "xx yy zz xy yz zx" : "x, y, z") + ")");
+    out.push_back(found);
+  }
+  return out;
+}
+
+SceneSpec read_table(const toml::table& root, const std::string& file, const std::string& text) {
+  SceneSpec spec;
+  spec.file = file;
+  spec.text = text;
+  Ctx ctx{file, ""};
+  Tab top(root, "", ctx);
+
+  {
+    Tab s = top.sub("scene");
+    spec.title = s.str("title", "");
+    ctx.system = s.str("units", "");
+    double scale;
+    if (!ctx.system.empty() && !units::system_scale(ctx.system, units::kLength, scale))
+      s.fail("units", "unknown unit system '" + ctx.system + "' (use SI, mm-ms-kg, mm-s-t or mm-ms-g)");
+    s.finish();
+  }
+  {
+    Tab r = top.sub("run", true);
+    spec.end_time = r.quantity("end_time", units::kTime, 0.0, true);
+    if (!(spec.end_time > 0.0)) r.fail("end_time", "must be positive");
+    spec.dt_safety = r.number("time_step_safety", 0.9);
+    if (!(spec.dt_safety > 0.0 && spec.dt_safety <= 1.0))
+      r.fail("time_step_safety", "must be in (0, 1]");
+    spec.dt_fixed = r.quantity("time_step", units::kTime, 0.0);
+    if (spec.dt_fixed < 0.0) r.fail("time_step", "must be positive");
+    spec.max_cycles = r.integer("max_cycles", 0);
+    if (spec.max_cycles < 0) r.fail("max_cycles", "must not be negative");
+    r.finish();
+  }
+  {
+    Tab o = top.sub("output");
+    spec.history_interval = o.quantity("history_interval", units::kTime, 0.0);
+    if (spec.history_interval < 0.0) o.fail("history_interval", "must not be negative");
+    o.finish();
+  }
+  {
+    Tab mats = top.sub("materials", true);
+    for (const std::string& name : mats.keys_in_order()) {
+      Tab t = mats.sub(name);
+      MaterialSpec m;
+      m.name = name;
+      m.loc = t.loc();
+      m.model = t.str("model", "", true);
+      if (m.model != "elastic")
+        t.fail("model", "unknown material model '" + m.model + "' (available: elastic)");
+      m.density = t.quantity("density", units::kDensity, 0.0, true);
+      m.young = t.quantity("young_modulus", units::kPressure, 0.0, true);
+      m.poisson = t.number("poisson_ratio", 0.0, true);
+      if (!(m.density > 0.0)) t.fail("density", "must be positive");
+      if (!(m.young > 0.0)) t.fail("young_modulus", "must be positive");
+      if (!(m.poisson > -1.0 && m.poisson < 0.5)) t.fail("poisson_ratio", "must be in (-1, 0.5)");
+      t.finish();
+      spec.materials.push_back(m);
+    }
+    if (spec.materials.empty()) mats.fail_at(nullptr, "", "[materials] defines no material");
+  }
+  {
+    Tab parts = top.sub("parts", true);
+    for (const std::string& name : parts.keys_in_order()) {
+      Tab t = parts.sub(name);
+      PartSpec p;
+      p.name = name;
+      p.loc = t.loc();
+      const std::string mat = t.str("material", "", true);
+      p.material = index_of(spec.materials, mat);
+      if (p.material < 0)
+        t.fail("material", "unknown material '" + mat + "' (" + names_of(spec.materials) + ")");
+      if (t.has("hourglass")) {
+        Tab h = t.sub("hourglass");
+        const std::string form = h.str("form", "viscous");
+        const double c = h.number("coefficient", 0.1);
+        if (c < 0.0 || c > 0.5) h.fail("coefficient", "must be in [0, 0.5]");
+        if (form == "viscous") p.hourglass = {c, 0.0};
+        else if (form == "stiffness") p.hourglass = {0.0, c};
+        else if (form == "none") p.hourglass = {0.0, 0.0};
+        else h.fail("form", "unknown hourglass form '" + form + "' (viscous, stiffness, none)");
+        h.finish();
+      }
+      if (t.has("bulk_viscosity")) {
+        Tab b = t.sub("bulk_viscosity");
+        p.bulk.c_quad = b.number("quadratic", 1.5);
+        p.bulk.c_lin = b.number("linear", 0.06);
+        if (p.bulk.c_quad < 0.0 || p.bulk.c_lin < 0.0) b.fail("quadratic", "must not be negative");
+        b.finish();
+      }
+      const bool has_block = t.has("block"), has_mesh = t.has("mesh");
+      if (has_block == has_mesh)
+        t.fail_at(nullptr, "", "part '" + name + "' needs exactly one of 'block' or 'mesh'");
+      if (has_block) {
+        Tab b = t.sub("block");
+        BlockSpec bs;
+        bs.origin = b.vec3("origin", units::kLength, {});
+        bs.size = b.vec3("size", units::kLength, {}, true);
+        const toml::node& d = b.require("divisions");
+        const toml::array* a = d.as_array();
+        if (!a || a->size() != 3) b.fail("divisions", "expected 3 integers");
+        for (std::size_t i = 0; i < 3; ++i) {
+          const toml::node* x = a->get(i);
+          if (!x->is_integer() || *x->value<std::int64_t>() < 1 || *x->value<std::int64_t>() > 100000)
+            b.fail_at(x, "divisions", "expected positive integers");
+          bs.divisions[i] = static_cast<int>(*x->value<std::int64_t>());
+          if (!(bs.size[i] > 0.0)) b.fail("size", "must be positive in every direction");
+        }
+        b.finish();
+        p.block = bs;
+      } else {
+        Tab m = t.sub("mesh");
+        const std::string unit = m.str("unit", "", ctx.system.empty());
+        double scale = 1.0;
+        units::Dim dim;
+        std::string err;
+        if (!unit.empty()) {
+          if (!units::parse_unit(unit, scale, dim, err)) m.fail("unit", err);
+          if (!(dim == units::kLength)) m.fail("unit", "'" + unit + "' is not a length unit");
+        } else {
+          units::system_scale(ctx.system, units::kLength, scale);
+        }
+        MeshSpec ms;
+        const toml::array* nodes = m.require("nodes").as_array();
+        if (!nodes) m.fail("nodes", "expected an array of [id, x, y, z]");
+        for (const toml::node& row : *nodes) {
+          const toml::array* r = row.as_array();
+          if (!r || r->size() != 4 || !r->get(0)->is_integer() || !r->get(1)->is_number() ||
+              !r->get(2)->is_number() || !r->get(3)->is_number())
+            m.fail_at(&row, "nodes", "expected [id, x, y, z] with an integer id");
+          ms.node_ids.push_back(*r->get(0)->value<std::int64_t>());
+          ms.nodes.push_back({*r->get(1)->value<double>() * scale, *r->get(2)->value<double>() * scale,
+                              *r->get(3)->value<double>() * scale});
+        }
+        const toml::array* hexes = m.require("hexes").as_array();
+        if (!hexes) m.fail("hexes", "expected an array of [id, n1, ..., n8]");
+        for (const toml::node& row : *hexes) {
+          const toml::array* r = row.as_array();
+          if (!r || r->size() != 9) m.fail_at(&row, "hexes", "expected [id, n1, ..., n8]");
+          std::array<std::int64_t, 8> c{};
+          for (std::size_t k = 0; k < 9; ++k)
+            if (!r->get(k)->is_integer()) m.fail_at(&row, "hexes", "expected integer ids");
+          for (std::size_t k = 0; k < 8; ++k) c[k] = *r->get(k + 1)->value<std::int64_t>();
+          ms.hex_ids.push_back(*r->get(0)->value<std::int64_t>());
+          ms.hexes.push_back(c);
+        }
+        if (ms.hexes.empty()) m.fail("hexes", "no element given");
+        m.finish();
+        p.mesh = std::move(ms);
+      }
+      t.finish();
+      spec.parts.push_back(std::move(p));
+    }
+    if (spec.parts.empty()) parts.fail_at(nullptr, "", "[parts] defines no part");
+  }
+  {
+    Tab sets = top.sub("node_sets");
+    for (const std::string& name : sets.keys_in_order()) {
+      Tab t = sets.sub(name);
+      NodeSetSpec s;
+      s.name = name;
+      s.loc = t.loc();
+      s.parts = read_part_list(t, "part", spec);
+      s.tolerance = t.quantity("tolerance", units::kLength, 0.0);
+      int n_sel = 0;
+      if (t.has("face")) {
+        ++n_sel;
+        const std::string f = t.str("face", "");
+        if (f.size() != 2 || (f[0] < 'x' || f[0] > 'z') || (f[1] != '-' && f[1] != '+'))
+          t.fail("face", "'" + f + "' is not a face (use x-, x+, y-, y+, z-, z+)");
+        s.select = NodeSetSpec::Select::Face;
+        s.face_axis = f[0] - 'x';
+        s.face_max = f[1] == '+';
+      }
+      if (t.has("box")) {
+        ++n_sel;
+        s.select = NodeSetSpec::Select::Box;
+        s.box = read_box(t.sub("box"));
+      }
+      if (t.has("nodes")) {
+        ++n_sel;
+        s.select = NodeSetSpec::Select::Ids;
+        const toml::array* a = t.get("nodes")->as_array();
+        if (!a) t.fail("nodes", "expected an array of node ids");
+        for (const toml::node& x : *a) {
+          if (!x.is_integer()) t.fail_at(&x, "nodes", "expected integer node ids");
+          s.ids.push_back(*x.value<std::int64_t>());
+        }
+      }
+      if (t.boolean("all", false)) {
+        ++n_sel;
+        s.select = NodeSetSpec::Select::All;
+      }
+      if (n_sel != 1)
+        t.fail_at(nullptr, "", "node set '" + name + "' needs exactly one of face, box, nodes, all = true");
+      t.finish();
+      spec.node_sets.push_back(std::move(s));
+    }
+  }
+  {
+    Tab sets = top.sub("element_sets");
+    for (const std::string& name : sets.keys_in_order()) {
+      Tab t = sets.sub(name);
+      ElementSetSpec s;
+      s.name = name;
+      s.loc = t.loc();
+      s.parts = read_part_list(t, "part", spec);
+      if (t.has("box")) s.box = read_box(t.sub("box"));
+      t.finish();
+      spec.element_sets.push_back(std::move(s));
+    }
+  }
+  auto each_table = [&](std::string_view key, auto&& fn) {
+    const toml::node* n = top.get(key);
+    if (!n) return;
+    const toml::array* a = n->as_array();
+    if (!a || !a->is_array_of_tables())
+      top.fail_at(n, key, "expected an array of tables ([[" + std::string(key) + "]])");
+    std::size_t i = 0;
+    for (const toml::node& x : *a) {
+      Tab t(*x.as_table(), std::string(key) + "[" + std::to_string(i++) + "]", ctx);
+      fn(t);
+      t.finish();
+    }
+  };
+  each_table("initial_velocity", [&](Tab& t) {
+    InitialVelocitySpec iv;
+    iv.loc = t.loc();
+    const std::string part = t.str("part", "");
+    if (!part.empty()) {
+      iv.part = index_of(spec.parts, part);
+      if (iv.part < 0) t.fail("part", "unknown part '" + part + "' (" + names_of(spec.parts) + ")");
+    }
+    iv.node_set = node_set_ref(t, "node_set", spec, false);
+    if ((iv.part >= 0) == (iv.node_set >= 0))
+      t.fail_at(nullptr, "", "give exactly one of 'part' or 'node_set'");
+    iv.field = read_field(t);
+    spec.initial_velocities.push_back(iv);
+  });
+  each_table("boundary", [&](Tab& t) {
+    BoundarySpec b;
+    b.loc = t.loc();
+    b.node_set = node_set_ref(t, "node_set", spec, true);
+    const std::string type = t.str("type", "", true);
+    if (type == "fixed") b.fixed = true;
+    else if (type == "velocity") b.fixed = false;
+    else t.fail("type", "unknown boundary type '" + type + "' (fixed, velocity)");
+    b.dofs = read_dofs(t);
+    if (!b.fixed) {
+      if (!t.has("velocity") && !t.has("gradient"))
+        t.fail_at(nullptr, "", "a velocity boundary needs 'velocity' and/or 'gradient'");
+      b.field = read_field(t);
+      b.ramp_time = t.quantity("ramp_time", units::kTime, 0.0);
+      if (b.ramp_time < 0.0) t.fail("ramp_time", "must not be negative");
+    }
+    spec.boundaries.push_back(b);
+  });
+  each_table("history", [&](Tab& t) {
+    HistorySpec h;
+    h.loc = t.loc();
+    const std::string q = t.str("quantity", "", true);
+    if (q == "displacement") h.kind = ProbeKind::Displacement;
+    else if (q == "velocity") h.kind = ProbeKind::Velocity;
+    else if (q == "reaction") h.kind = ProbeKind::Reaction;
+    else if (q == "stress") h.kind = ProbeKind::Stress;
+    else t.fail("quantity", "unknown quantity '" + q + "' (displacement, velocity, reaction, stress)");
+    if (h.kind == ProbeKind::Stress) {
+      const std::string es = t.str("element_set", "", true);
+      h.set = index_of(spec.element_sets, es);
+      if (h.set < 0)
+        t.fail("element_set", "unknown element set '" + es + "' (" + names_of(spec.element_sets) + ")");
+    } else {
+      h.set = node_set_ref(t, "node_set", spec, true);
+    }
+    h.components = read_components(t, h.kind == ProbeKind::Stress);
+    spec.histories.push_back(h);
+  });
+  top.finish();
+  return spec;
+}
+
+SceneSpec parse_text(const std::string& text, const std::string& name) {
+  toml::table root;
+  try {
+    root = toml::parse(text, name);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream s;
+    s << name << ":" << e.source().begin.line << ":" << e.source().begin.column
+      << ": error: malformed TOML: " << e.description();
+    throw InputError(s.str());
+  }
+  return read_table(root, name, text);
+}
+
+}  // namespace
+
+SceneSpec read_scene_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": error: cannot open the scene file (missing or unreadable)");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw InputError(path + ": error: cannot read the scene file");
+  return parse_text(ss.str(), path);
+}
+
+SceneSpec read_scene_string(const std::string& text, const std::string& name) {
+  return parse_text(text, name);
+}
+
+}  // namespace blunt

@@ -1,0 +1,153 @@
+// kernels/hex8_element.hpp -- the complete one-point hexahedron update of one element (or one
+// element per SIMD lane): kinematics, objective stress update, bulk viscosity, hourglass control,
+// energies, corner forces and the element time step.
+//
+// Inputs: nodal positions x_n (m) and velocities v_{n-1/2} (m/s) of the 8 corners, the element
+// mass (kg), dt = t_n - t_{n-1} (s) over which v_{n-1/2} acts. Outputs: corner forces f_a (N) that
+// the nodal assembly sums, the exact volume (m^3) and the stable time step (s).
+// Order of operations:
+//   1. geometry modes, exact volume V, gradient modes D_k            (kernels/hex8.hpp)
+//   2. L = 1/V sum ev_k (x) D_k, D = sym L, w = axial(skew L)
+//   3. sigma_n = R sigma_{n-1} R^T + material increment               (kernels/jaumann.hpp)
+//   4. bulk viscosity q, characteristic length l = V / A_max, c = sqrt(M / rho), rho = m / V
+//   5. hourglass velocities and generalised forces                    (kernels/hourglass.hpp)
+//   6. e_int += dt V (1/2 (sigma_{n-1} + sigma_n) : D - q trD),  e_hg += dt Qh . q     (J)
+//   7. corner forces f_a = -sum_k Gamma_ka (sigma_n - q I - Mh) D_k - sum_alpha Gamma_alpha,a Qh
+//   8. dt_e = l / (Q + sqrt(Q^2 + c^2))                               (kernels/bulk_viscosity.hpp)
+// Degenerate lanes (V <= 0 or NaN) compute with V replaced by 1 so that no division faults; the
+// caller flags them from the returned volume and time step.
+#pragma once
+
+#include "kernels/bulk_viscosity.hpp"
+#include "kernels/hex8.hpp"
+#include "kernels/hourglass.hpp"
+#include "kernels/jaumann.hpp"
+#include "kernels/materials/elastic.hpp"
+
+namespace blunt {
+
+struct HexControl {
+  double dt = 0.0;  // s, time since the previous force evaluation
+  BulkViscosity bulk;
+  HourglassParams hourglass;
+};
+
+template <class T>
+struct HexState {
+  Sym6<T> sig;      // Cauchy stress, Pa
+  Vec3<T> hgs[4];   // stiffness-form hourglass forces, N
+  T e_int;          // internal energy, J
+  T e_hg;           // hourglass energy, J
+};
+
+template <class T>
+struct HexOutput {
+  T fx[8], fy[8], fz[8];  // corner forces, N
+  T volume;               // m^3
+  T dt;                   // stable time step estimate, s
+};
+
+template <class T, class MatParams>
+BLUNT_HD inline void hex8_update(const T* x, const T* y, const T* z, const T* vx, const T* vy,
+                                 const T* vz, const T& mass, const MatParams& mat,
+                                 const HexControl& ctl, HexState<T>& st, HexOutput<T>& out) {
+  using namespace blunt::math;
+  HexGeometry<T> g;
+  hex_geometry(x, y, z, g);
+  const T vol = g.volume;
+  const T vol_s = select(vol > T(0), vol, T(1));  // why: no 0/0 in degenerate lanes
+  const T inv_v = T(1) / vol_s;
+
+  Vec3<T> ev[8];
+  {
+    T ex[8], ey[8], ez[8];
+    hex_modes(vx, ex);
+    hex_modes(vy, ey);
+    hex_modes(vz, ez);
+    for (int k = 0; k < 8; ++k) ev[k] = Vec3<T>{ex[k], ey[k], ez[k]};
+  }
+  Mat3<T> l = hex_velocity_gradient_v(g, ev);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) l.a[i][j] = l.a[i][j] * inv_v;
+  const Sym6<T> d = sym(l);
+  const Vec3<T> w = skew_axial(l);
+  const T dt(ctl.dt);
+
+  // 3. stress
+  const Sym6<T> sig_old = st.sig;
+  const Sym6<T> sig_new = material_update(mat, jaumann_rotate(sig_old, w, dt), d, dt);
+  st.sig = sig_new;
+
+  // 4. bulk viscosity, length, wave speed
+  const T tr_d = d.xx + d.yy + d.zz;
+  const T rho = mass * inv_v;
+  const T mod(mat.wave_modulus());
+  const T c = sqrt(mod / rho);
+  const T amax_sq = hex_max_face_area_sq(x, y, z);
+  const T len = vol_s / sqrt(select(amax_sq > T(0), amax_sq, T(1)));
+  const T q = bulk_viscosity_pressure(ctl.bulk, rho, len, c, tr_d);
+
+  // 5. hourglass
+  const T bb = hex_gradient_norm_sq(g);
+  const T c_v = T(0.25 * ctl.hourglass.kappa_visc) * rho * c * sqrt(bb * T(1.0 / 1.5));
+  const T c_s = T(ctl.hourglass.kappa_stiff / 8.0) * mod * bb * inv_v;
+  Vec3<T> qv[4];
+  hourglass_velocities(g, ev, l, qv);
+  Vec3<T> qh[4];
+  T p_hg(0);
+  for (int a = 0; a < 4; ++a) {
+    st.hgs[a] = st.hgs[a] + (c_s * dt) * qv[a];
+    qh[a] = c_v * qv[a] + st.hgs[a];
+    p_hg = p_hg + dot(qh[a], qv[a]);
+  }
+
+  // 6. energies
+  const Sym6<T> sig_mid = T(0.5) * (sig_old + sig_new);
+  st.e_int = st.e_int + dt * vol * (ddot(sig_mid, d) - q * tr_d);
+  st.e_hg = st.e_hg + dt * p_hg;
+
+  // 7. corner forces: P = sigma - q I - Mh (general 3x3), F_k = -P D_k, F_alpha -= Qh_alpha
+  Mat3<T> p;
+  p.a[0][0] = sig_new.xx - q;
+  p.a[1][1] = sig_new.yy - q;
+  p.a[2][2] = sig_new.zz - q;
+  p.a[0][1] = sig_new.xy;
+  p.a[1][0] = sig_new.xy;
+  p.a[1][2] = sig_new.yz;
+  p.a[2][1] = sig_new.yz;
+  p.a[0][2] = sig_new.zx;
+  p.a[2][0] = sig_new.zx;
+  for (int a = 0; a < 4; ++a) {
+    const T qa[3] = {qh[a].x * inv_v, qh[a].y * inv_v, qh[a].z * inv_v};
+    const T ea[3] = {g.e[4 + a].x, g.e[4 + a].y, g.e[4 + a].z};
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) p.a[i][j] = p.a[i][j] - qa[i] * ea[j];
+  }
+  T fkx[8], fky[8], fkz[8];
+  fkx[0] = T(0);
+  fky[0] = T(0);
+  fkz[0] = T(0);
+  fkx[7] = T(0);
+  fky[7] = T(0);
+  fkz[7] = T(0);
+  for (int k = 1; k <= 6; ++k) {
+    const Vec3<T> pk = mul(p, g.d[k]);
+    fkx[k] = -pk.x;
+    fky[k] = -pk.y;
+    fkz[k] = -pk.z;
+  }
+  for (int a = 0; a < 4; ++a) {
+    fkx[4 + a] = fkx[4 + a] - qh[a].x;
+    fky[4 + a] = fky[4 + a] - qh[a].y;
+    fkz[4 + a] = fkz[4 + a] - qh[a].z;
+  }
+  hex_unmodes(fkx, out.fx);
+  hex_unmodes(fky, out.fy);
+  hex_unmodes(fkz, out.fz);
+
+  // 8. time step
+  out.volume = vol;
+  out.dt = courant_time_step(ctl.bulk, len, c, tr_d);
+}
+
+}  // namespace blunt

@@ -1,0 +1,251 @@
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include "engine/error.hpp"
+#include "scenes/block.hpp"
+#include "scenes/scene_spec.hpp"
+
+namespace blunt {
+
+std::string SourceLoc::str() const {
+  std::ostringstream s;
+  s << file << ":" << line << ": " << key;
+  return s.str();
+}
+
+std::vector<std::int32_t> add_block(ModelBuilder& b, int part, const std::array<double, 3>& origin,
+                                    const std::array<double, 3>& size,
+                                    const std::array<int, 3>& div) {
+  const int nx = div[0] + 1, ny = div[1] + 1, nz = div[2] + 1;
+  std::vector<std::int32_t> ids;
+  ids.reserve(static_cast<std::size_t>(nx * ny * nz));
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i)
+        ids.push_back(b.add_node(origin[0] + size[0] * i / div[0], origin[1] + size[1] * j / div[1],
+                                 origin[2] + size[2] * k / div[2]));
+  auto id = [&](int i, int j, int k) {
+    return ids[static_cast<std::size_t>(i + nx * (j + ny * k))];
+  };
+  for (int k = 0; k < div[2]; ++k)
+    for (int j = 0; j < div[1]; ++j)
+      for (int i = 0; i < div[0]; ++i)
+        b.add_hex(part, {id(i, j, k), id(i + 1, j, k), id(i + 1, j + 1, k), id(i, j + 1, k),
+                         id(i, j, k + 1), id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1),
+                         id(i, j + 1, k + 1)});
+  return ids;
+}
+
+Model make_block_model(const std::array<int, 3>& divisions, const std::array<double, 3>& size,
+                       const ElasticParams& mat, const HexControl& control) {
+  ModelBuilder b;
+  const int p = b.add_part("block", "elastic", mat, control);
+  add_block(b, p, {0.0, 0.0, 0.0}, size, divisions);
+  return b.build();
+}
+
+namespace {
+
+[[noreturn]] void fail(const SourceLoc& loc, const std::string& msg) {
+  throw InputError(loc.str() + ": " + msg);
+}
+
+std::vector<std::int32_t> nodes_of_parts(const Model& m, const std::vector<int>& parts) {
+  std::vector<std::int32_t> out;
+  if (parts.empty()) {
+    out.resize(m.num_nodes());
+    for (std::size_t i = 0; i < out.size(); ++i) out[i] = static_cast<std::int32_t>(i);
+    return out;
+  }
+  for (int p : parts) {
+    const auto& pn = m.registry.parts[static_cast<std::size_t>(p)].nodes;
+    out.insert(out.end(), pn.begin(), pn.end());
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+bool in_box(const BoxSpec& b, double x, double y, double z) {
+  return x >= b.min[0] && x <= b.max[0] && y >= b.min[1] && y <= b.max[1] && z >= b.min[2] &&
+         z <= b.max[2];
+}
+
+NodeSet select_nodes(const Model& m, const NodeSetSpec& s,
+                     const std::map<std::int64_t, std::int32_t>& id_map) {
+  NodeSet ns;
+  ns.name = s.name;
+  const NodeStore& n = m.nodes;
+  const std::vector<std::int32_t> cand = nodes_of_parts(m, s.parts);
+  switch (s.select) {
+    case NodeSetSpec::Select::All:
+      ns.nodes = cand;
+      break;
+    case NodeSetSpec::Select::Box:
+      for (std::int32_t i : cand) {
+        const auto u = static_cast<std::size_t>(i);
+        if (in_box(s.box, n.x0[u], n.y0[u], n.z0[u])) ns.nodes.push_back(i);
+      }
+      break;
+    case NodeSetSpec::Select::Face: {
+      const AlignedVector<double>* c[3] = {&n.x0, &n.y0, &n.z0};
+      const AlignedVector<double>& a = *c[s.face_axis];
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      for (std::int32_t i : cand) {
+        lo = std::min(lo, a[static_cast<std::size_t>(i)]);
+        hi = std::max(hi, a[static_cast<std::size_t>(i)]);
+      }
+      const double tol = s.tolerance > 0.0 ? s.tolerance : 1e-6 * std::max(hi - lo, 1e-30);
+      const double target = s.face_max ? hi : lo;
+      for (std::int32_t i : cand)
+        if (std::abs(a[static_cast<std::size_t>(i)] - target) <= tol) ns.nodes.push_back(i);
+      break;
+    }
+    case NodeSetSpec::Select::Ids:
+      for (std::int64_t id : s.ids) {
+        const auto it = id_map.find(id);
+        if (it == id_map.end()) fail(s.loc, "node id " + std::to_string(id) + " does not exist");
+        ns.nodes.push_back(it->second);
+      }
+      std::sort(ns.nodes.begin(), ns.nodes.end());
+      ns.nodes.erase(std::unique(ns.nodes.begin(), ns.nodes.end()), ns.nodes.end());
+      break;
+  }
+  if (ns.nodes.empty()) fail(s.loc, "node set '" + s.name + "' selects no node");
+  return ns;
+}
+
+ElementSet select_elements(const Model& m, const ElementSetSpec& s) {
+  ElementSet es;
+  es.name = s.name;
+  for (std::size_t gi = 0; gi < m.groups.size(); ++gi) {
+    const HexGroup& g = m.groups[gi];
+    if (!s.parts.empty() && std::find(s.parts.begin(), s.parts.end(), g.part) == s.parts.end())
+      continue;
+    for (std::size_t e = 0; e < g.num_elem; ++e) {
+      if (s.box) {
+        double c[3] = {0, 0, 0};
+        for (std::size_t k = 0; k < 8; ++k) {
+          const auto n = static_cast<std::size_t>(g.conn[k][e]);
+          c[0] += 0.125 * m.nodes.x0[n];
+          c[1] += 0.125 * m.nodes.y0[n];
+          c[2] += 0.125 * m.nodes.z0[n];
+        }
+        if (!in_box(*s.box, c[0], c[1], c[2])) continue;
+      }
+      es.elems.push_back({static_cast<int>(gi), static_cast<std::int32_t>(e)});
+    }
+  }
+  if (es.elems.empty()) fail(s.loc, "element set '" + s.name + "' selects no element");
+  return es;
+}
+
+void field_at(const VelocityField& f, double x, double y, double z, double v[3]) {
+  const double d[3] = {x - f.origin[0], y - f.origin[1], z - f.origin[2]};
+  for (int i = 0; i < 3; ++i)
+    v[i] = f.velocity[static_cast<std::size_t>(i)] + f.gradient[static_cast<std::size_t>(i)][0] * d[0] +
+           f.gradient[static_cast<std::size_t>(i)][1] * d[1] + f.gradient[static_cast<std::size_t>(i)][2] * d[2];
+}
+
+}  // namespace
+
+BuiltScene build_scene(const SceneSpec& spec) {
+  ModelBuilder b;
+  std::map<std::int64_t, std::int32_t> id_map;  // explicit-mesh node ids
+  for (const PartSpec& ps : spec.parts) {
+    const MaterialSpec& ms = spec.materials[static_cast<std::size_t>(ps.material)];
+    HexControl ctl;
+    ctl.hourglass = ps.hourglass;
+    ctl.bulk = ps.bulk;
+    const int p = b.add_part(ps.name, ms.name,
+                             ElasticParams::from_young(ms.density, ms.young, ms.poisson), ctl);
+    {
+      if (ps.block) {
+        add_block(b, p, ps.block->origin, ps.block->size, ps.block->divisions);
+      } else if (ps.mesh) {
+        const MeshSpec& mesh = *ps.mesh;
+        for (std::size_t i = 0; i < mesh.nodes.size(); ++i) {
+          const std::int64_t id = mesh.node_ids[i];
+          if (id_map.count(id)) fail(ps.loc, "node id " + std::to_string(id) + " is defined twice");
+          id_map[id] = b.add_node(mesh.nodes[i][0], mesh.nodes[i][1], mesh.nodes[i][2], id);
+        }
+        for (std::size_t e = 0; e < mesh.hexes.size(); ++e) {
+          std::array<std::int32_t, 8> c{};
+          for (std::size_t k = 0; k < 8; ++k) {
+            const auto it = id_map.find(mesh.hexes[e][k]);
+            if (it == id_map.end())
+              fail(ps.loc, "element " + std::to_string(mesh.hex_ids[e]) + " refers to node " +
+                               std::to_string(mesh.hexes[e][k]) + ", which is not defined");
+            c[k] = it->second;
+          }
+          b.add_hex(p, c, mesh.hex_ids[e]);
+        }
+      }
+    }
+  }
+  BuiltScene out;
+  try {
+    out.model = b.build();
+  } catch (const InputError& e) {
+    throw InputError(spec.file + ": " + e.what());
+  }
+  Model& m = out.model;
+  for (const NodeSetSpec& s : spec.node_sets) m.registry.node_sets.push_back(select_nodes(m, s, id_map));
+  for (const ElementSetSpec& s : spec.element_sets)
+    m.registry.element_sets.push_back(select_elements(m, s));
+
+  // initial velocities, in declaration order (a later one overrides an earlier one)
+  for (const InitialVelocitySpec& iv : spec.initial_velocities) {
+    const std::vector<std::int32_t>& nodes =
+        iv.part >= 0 ? m.registry.parts[static_cast<std::size_t>(iv.part)].nodes
+                     : m.registry.node_sets[static_cast<std::size_t>(iv.node_set)].nodes;
+    for (std::int32_t j : nodes) {
+      const auto i = static_cast<std::size_t>(j);
+      double v[3];
+      field_at(iv.field, m.nodes.x0[i], m.nodes.y0[i], m.nodes.z0[i], v);
+      m.nodes.vx[i] = v[0];
+      m.nodes.vy[i] = v[1];
+      m.nodes.vz[i] = v[2];
+    }
+  }
+  for (const BoundarySpec& bs : spec.boundaries) {
+    VelocityBC bc;
+    const NodeSet& ns = m.registry.node_sets[static_cast<std::size_t>(bs.node_set)];
+    bc.name = ns.name;
+    bc.nodes = ns.nodes;
+    bc.dofs = bs.dofs;
+    bc.ramp_time = bs.ramp_time;
+    for (std::int32_t j : ns.nodes) {
+      const auto i = static_cast<std::size_t>(j);
+      double v[3] = {0, 0, 0};
+      if (!bs.fixed) field_at(bs.field, m.nodes.x0[i], m.nodes.y0[i], m.nodes.z0[i], v);
+      bc.vx.push_back(v[0]);
+      bc.vy.push_back(v[1]);
+      bc.vz.push_back(v[2]);
+    }
+    m.velocity_bcs.push_back(std::move(bc));
+  }
+  apply_velocity_bcs(m);
+
+  out.options.t_end = spec.end_time;
+  out.options.dt_safety = spec.dt_safety;
+  out.options.dt_fixed = spec.dt_fixed;
+  out.options.max_cycles = spec.max_cycles;
+  out.history_interval = spec.history_interval > 0.0 ? spec.history_interval : spec.end_time / 1000.0;
+  for (const HistorySpec& h : spec.histories) {
+    HistoryProbe p;
+    p.kind = h.kind;
+    p.set = h.set;
+    p.components = h.components;
+    p.label = h.kind == ProbeKind::Stress
+                  ? m.registry.element_sets[static_cast<std::size_t>(h.set)].name
+                  : m.registry.node_sets[static_cast<std::size_t>(h.set)].name;
+    out.probes.push_back(p);
+  }
+  return out;
+}
+
+}  // namespace blunt

@@ -1,0 +1,140 @@
+// scenes/scene_spec.hpp -- a scene as plain data, in SI units: what io/scene_reader.cpp reads
+// from a scene file and scenes/builder.cpp turns into a model, solver options and histories.
+// Every item keeps where it was declared, so that later errors can name the file and line.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/history.hpp"
+#include "kernels/bulk_viscosity.hpp"
+#include "kernels/hourglass.hpp"
+
+namespace blunt {
+
+struct SourceLoc {
+  std::string file;
+  int line = 0;
+  std::string key;  // dotted key path, e.g. "parts.bar.material"
+  std::string str() const;  // "file:line: key"
+};
+
+struct MaterialSpec {
+  std::string name;
+  std::string model = "elastic";
+  double density = 0.0;  // kg/m^3
+  double young = 0.0;    // Pa
+  double poisson = 0.0;  // -
+  SourceLoc loc;
+};
+
+struct BlockSpec {
+  std::array<double, 3> origin{};  // m
+  std::array<double, 3> size{};    // m
+  std::array<int, 3> divisions{};
+};
+
+struct MeshSpec {
+  std::vector<std::int64_t> node_ids;
+  std::vector<std::array<double, 3>> nodes;  // m
+  std::vector<std::int64_t> hex_ids;
+  std::vector<std::array<std::int64_t, 8>> hexes;  // node ids
+};
+
+struct PartSpec {
+  std::string name;
+  int material = -1;  // index into SceneSpec::materials
+  HourglassParams hourglass{0.1, 0.0};
+  BulkViscosity bulk;
+  std::optional<BlockSpec> block;
+  std::optional<MeshSpec> mesh;
+  SourceLoc loc;
+};
+
+struct BoxSpec {
+  std::array<double, 3> min{}, max{};  // m
+};
+
+struct NodeSetSpec {
+  enum class Select { All, Face, Box, Ids };
+  std::string name;
+  std::vector<int> parts;  // empty: every part
+  Select select = Select::All;
+  int face_axis = 0;       // 0..2
+  bool face_max = false;   // "x+" (true) or "x-" (false)
+  BoxSpec box;
+  std::vector<std::int64_t> ids;
+  double tolerance = 0.0;  // m; 0: 1e-6 of the part's size
+  SourceLoc loc;
+};
+
+struct ElementSetSpec {
+  std::string name;
+  std::vector<int> parts;
+  std::optional<BoxSpec> box;  // element centroids inside; none: every element of the parts
+  SourceLoc loc;
+};
+
+// v(x) = velocity + gradient (x - origin)
+struct VelocityField {
+  std::array<double, 3> velocity{};                    // m/s
+  std::array<std::array<double, 3>, 3> gradient{};     // 1/s
+  std::array<double, 3> origin{};                      // m
+};
+
+struct InitialVelocitySpec {
+  int part = -1;      // one of part / node_set
+  int node_set = -1;
+  VelocityField field;
+  SourceLoc loc;
+};
+
+struct BoundarySpec {
+  int node_set = -1;
+  bool fixed = true;
+  std::uint8_t dofs = 0;
+  VelocityField field;
+  double ramp_time = 0.0;  // s
+  SourceLoc loc;
+};
+
+struct HistorySpec {
+  ProbeKind kind = ProbeKind::Displacement;
+  int set = -1;  // node set, or element set for stress
+  std::vector<int> components;
+  SourceLoc loc;
+};
+
+struct SceneSpec {
+  std::string file;
+  std::string text;  // the scene file as read (copied into run directories)
+  std::string title;
+  std::vector<MaterialSpec> materials;
+  std::vector<PartSpec> parts;
+  std::vector<NodeSetSpec> node_sets;
+  std::vector<ElementSetSpec> element_sets;
+  std::vector<InitialVelocitySpec> initial_velocities;
+  std::vector<BoundarySpec> boundaries;
+  std::vector<HistorySpec> histories;
+  double end_time = 0.0;        // s
+  double dt_safety = 0.9;
+  double dt_fixed = 0.0;        // s
+  std::int64_t max_cycles = 0;
+  double history_interval = 0.0;  // s; 0: end_time / 1000
+};
+
+struct BuiltScene {
+  Model model;
+  SolverOptions options;
+  std::vector<HistoryProbe> probes;
+  double history_interval = 0.0;  // s
+};
+
+// Builds the model of a scene. Errors (an empty node set, an inverted element) throw InputError
+// naming the file, line and key of the item.
+BuiltScene build_scene(const SceneSpec& spec);
+
+}  // namespace blunt

@@ -1,0 +1,15 @@
+find_package(GTest REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+include(GoogleTest)
+
+# Every tests/*_test.cpp is part of the suite.
+file(GLOB BLUNT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+add_executable(blunt_tests ${BLUNT_TEST_SOURCES})
+target_link_libraries(blunt_tests PRIVATE blunt::io blunt::scenes blunt::engine xsimd Eigen3::Eigen
+  GTest::gtest_main)
+target_compile_options(blunt_tests PRIVATE ${BLUNT_SIMD_WARNING_FIXES})
+target_compile_definitions(blunt_tests PRIVATE
+  BLUNT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  BLUNT_EXE="$<TARGET_FILE:blunt>")
+add_dependencies(blunt_tests blunt)
+gtest_discover_tests(blunt_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
