@@ -1,7 +1,9 @@
 #include "io/scene_reader.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -51,6 +53,7 @@ class Tab {
     std::ostringstream s;
     s << ctx_.file << ":" << r.begin.line << ":" << r.begin.column << ": error: ";
     if (!key.empty()) s << key_path(key) << ": ";
+    else if (!path_.empty()) s << path_ << ": ";
     s << msg;
     throw InputError(s.str());
   }
@@ -72,7 +75,14 @@ class Tab {
 
   const toml::node& require(std::string_view key) {
     const toml::node* n = get(key);
-    if (!n) fail_at(nullptr, key, "missing required key");
+    if (!n) {
+      // A misspelt key is the likely cause ("youngs_modulus"): point at it, not at the table.
+      for (auto&& [k, node] : t_)
+        if (!used_.count(std::string(k.str())) && close_spelling(k.str(), key))
+          fail_at(&node, k.str(),
+                  "unknown key (did you mean '" + std::string(key) + "'? it is required here)");
+      fail_at(nullptr, key, "missing required key");
+    }
     return *n;
   }
 
@@ -213,6 +223,24 @@ class Tab {
   }
 
   const toml::table& table() const { return t_; }
+
+  // Within one edit (two for keys of 8 or more characters), ignoring case.
+  static bool close_spelling(std::string_view a, std::string_view b) {
+    const std::size_t limit = b.size() >= 8 ? 2 : 1;
+    if ((a.size() > b.size() ? a.size() - b.size() : b.size() - a.size()) > limit) return false;
+    std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+      cur[0] = i;
+      for (std::size_t j = 1; j <= b.size(); ++j) {
+        const bool same = std::tolower(static_cast<unsigned char>(a[i - 1])) ==
+                          std::tolower(static_cast<unsigned char>(b[j - 1]));
+        cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (same ? 0 : 1)});
+      }
+      std::swap(prev, cur);
+    }
+    return prev[b.size()] <= limit;
+  }
 
  private:
   inline static const toml::table empty_{};
@@ -639,6 +667,10 @@ SceneSpec parse_text(const std::string& text, const std::string& name) {
 }  // namespace
 
 SceneSpec read_scene_file(const std::string& path) {
+  // a directory opens as a stream but reads as empty text ("missing [run]" would mislead)
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw InputError(path + ": error: is a directory, not a scene file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": error: cannot open the scene file (missing or unreadable)");
   std::ostringstream ss;

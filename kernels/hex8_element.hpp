@@ -96,9 +96,12 @@ BLUNT_HD inline void hex8_update(const T* x, const T* y, const T* z, const T* vx
   Vec3<T> qh[4];
   T p_hg(0);
   for (int a = 0; a < 4; ++a) {
-    st.hgs[a] = st.hgs[a] + (c_s * dt) * qv[a];
+    const Vec3<T> hgs_old = st.hgs[a];
+    st.hgs[a] = hgs_old + (c_s * dt) * qv[a];
     qh[a] = c_v * qv[a] + st.hgs[a];
-    p_hg = p_hg + dot(qh[a], qv[a]);
+    // why the mean of old and new: the stored energy of the stiffness form is then exact
+    // (trapezoid rule), without a bias of 1/2 c_s (dt q)^2 per cycle
+    p_hg = p_hg + dot(c_v * qv[a] + T(0.5) * (hgs_old + st.hgs[a]), qv[a]);
   }
 
   // 6. energies

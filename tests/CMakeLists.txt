@@ -4,6 +4,15 @@ include(GoogleTest)
 
 # Every tests/*_test.cpp is part of the suite.
 file(GLOB BLUNT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+# Developers may build a subset while working: -DBLUNT_TEST_ONLY="hex8;solver" (file stems).
+set(BLUNT_TEST_ONLY "" CACHE STRING "Build only these test files (stems without _test.cpp)")
+if(BLUNT_TEST_ONLY)
+  set(_keep "")
+  foreach(stem IN LISTS BLUNT_TEST_ONLY)
+    list(APPEND _keep ${CMAKE_CURRENT_SOURCE_DIR}/${stem}_test.cpp)
+  endforeach()
+  set(BLUNT_TEST_SOURCES ${_keep})
+endif()
 add_executable(blunt_tests ${BLUNT_TEST_SOURCES})
 target_link_libraries(blunt_tests PRIVATE blunt::io blunt::scenes blunt::engine xsimd Eigen3::Eigen
   GTest::gtest_main)

@@ -1,0 +1,300 @@
+#!/usr/bin/python3
+"""Render a blunt_bench Google Benchmark JSON into bench/dashboard.md and bench/dashboard.png.
+
+Usage:
+    /usr/bin/python3 scripts/bench_dashboard.py [RESULTS.json] [--out-dir DIR] [--label TEXT]
+
+RESULTS.json defaults to bench/results/latest.json. The Markdown holds one row per benchmark
+(family, elements, threads, ns per element-cycle, Melem/s, 2-thread speed-up over 1 thread), the
+whole-cycle per-pass split, the target check and the machine; the PNG plots ns per element-cycle
+against the element count (log x), one line per family and thread count, with the 40 ns target.
+
+When the JSON holds repetitions, the median aggregate is used (or the median of the repetitions
+when only those are present). Needs Debian's python3-matplotlib (call /usr/bin/python3: the
+pyenv python3 on PATH does not see Debian's modules).
+"""
+
+import argparse
+import json
+import math
+import os
+import re
+import statistics
+import sys
+
+TARGET_NS = 40.0  # whole cycle, 37 000 elements, 2 threads: <= 40 ns per element-cycle
+TARGET_SPEEDUP = 1.8  # 2 threads >= 1.8x faster than 1
+TARGET_ELEMENTS = 37000
+FAMILY_ORDER = ["BM_WholeCycle", "BM_HexForce", "BM_Assembly", "BM_Integrate"]
+FAMILY_TEXT = {
+    "BM_WholeCycle": "whole cycle (Solver::step)",
+    "BM_HexForce": "hex.internal_force",
+    "BM_Assembly": "node.assemble",
+    "BM_Integrate": "node.integrate",
+}
+NAME_RE = re.compile(r"^(?P<family>[A-Za-z0-9_]+)/(?P<elements>\d+)/(?P<threads>\d+)(?:/.*)?$")
+
+REPO_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def fail(msg, code=2):
+    print(f"bench_dashboard.py: error: {msg}", file=sys.stderr)
+    sys.exit(code)
+
+
+def load_results(path):
+    if not os.path.isfile(path):
+        fail(f"no benchmark results at '{path}'. Run scripts/bench.sh (or blunt_bench with "
+             f"--benchmark_out=FILE --benchmark_out_format=json) first.")
+    try:
+        with open(path, encoding="utf-8") as f:
+            data = json.load(f)
+    except json.JSONDecodeError as e:
+        fail(f"'{path}' is not valid JSON ({e}); was the benchmark run interrupted?")
+    if not isinstance(data, dict) or "benchmarks" not in data:
+        fail(f"'{path}' is not a Google Benchmark JSON file (no 'benchmarks' list)")
+    return data
+
+
+def collect(data):
+    """Returns {(family, elements, threads): row}, a row being a dict of the counters used."""
+    groups = {}
+    for b in data["benchmarks"]:
+        name = b.get("run_name") or b.get("name", "")
+        m = NAME_RE.match(name)
+        if not m:
+            continue
+        key = (m["family"], int(m["elements"]), int(m["threads"]))
+        g = groups.setdefault(key, {"median": None, "iterations": [], "error": None,
+                                    "reps": 0})
+        if b.get("error_occurred"):
+            g["error"] = b.get("error_message", "error")
+            continue
+        if b.get("run_type") == "aggregate":
+            if b.get("aggregate_name") == "median":
+                g["median"] = b
+            if b.get("aggregate_name") in ("median", "mean"):
+                g["reps"] = max(g["reps"], int(b.get("repetitions", 0) or 0))
+        else:
+            g["iterations"].append(b)
+            g["reps"] = max(g["reps"], int(b.get("repetitions", 1) or 1))
+
+    rows = {}
+    for key, g in groups.items():
+        src = [g["median"]] if g["median"] is not None else g["iterations"]
+        row = {"error": g["error"], "reps": g["reps"]}
+        if src:
+            for field in ("ns_per_elem_cycle", "Melem_per_s", "hex_ns", "assemble_ns",
+                          "integrate_ns", "cycles_per_s", "real_time", "cpu_time"):
+                vals = [s[field] for s in src if isinstance(s.get(field), (int, float))]
+                row[field] = statistics.median(vals) if vals else None
+            row["time_unit"] = src[0].get("time_unit", "ns")
+            if row.get("ns_per_elem_cycle") is None and row.get("real_time") is not None:
+                scale = {"ns": 1.0, "us": 1e3, "ms": 1e6, "s": 1e9}[row["time_unit"]]
+                row["ns_per_elem_cycle"] = row["real_time"] * scale / key[1]
+            if row.get("Melem_per_s") is None and row.get("ns_per_elem_cycle"):
+                row["Melem_per_s"] = 1e3 / row["ns_per_elem_cycle"]
+        elif row["error"] is None:
+            continue
+        rows[key] = row
+    return rows
+
+
+def family_rank(family):
+    return FAMILY_ORDER.index(family) if family in FAMILY_ORDER else len(FAMILY_ORDER)
+
+
+def fmt(v, digits=1):
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "–"
+    if abs(v) >= 100:
+        return f"{v:.0f}"
+    return f"{v:.{digits}f}"
+
+
+def speedup(rows, family, elements, threads):
+    if threads == 1:
+        return None
+    one = rows.get((family, elements, 1), {}).get("ns_per_elem_cycle")
+    many = rows.get((family, elements, threads), {}).get("ns_per_elem_cycle")
+    if one and many:
+        return one / many
+    return None
+
+
+def machine_lines(ctx, path):
+    lines = []
+    lines.append(f"- host: `{ctx.get('host_name', '?')}`, CPU: {ctx.get('cpu_model', '?')}, "
+                 f"{ctx.get('num_cpus', '?')} CPUs at {ctx.get('mhz_per_cpu', '?')} MHz")
+    isa = ctx.get("blunt_isa")
+    if isa:
+        lines.append(f"- build: {ctx.get('blunt_build', '?')}, arch `{ctx.get('blunt_arch', '?')}`, "
+                     f"ISA {isa}, SIMD {ctx.get('blunt_simd', '?')} "
+                     f"({ctx.get('blunt_simd_lanes', '?')} doubles per lane batch)")
+    load = ctx.get("load_avg")
+    if load:
+        lines.append("- load average at start: " + ", ".join(f"{x:.2f}" for x in load))
+    lines.append(f"- date: {ctx.get('date', '?')}")
+    lines.append(f"- source: `{os.path.relpath(path, REPO_ROOT) if path.startswith(REPO_ROOT) else path}`"
+                 f" (Google Benchmark library build: {ctx.get('library_build_type', '?')})")
+    return lines
+
+
+def write_markdown(rows, ctx, path, out_md, png_name, label):
+    keys = sorted(rows, key=lambda k: (family_rank(k[0]), k[0], k[1], k[2]))
+    reps = max((r["reps"] for r in rows.values()), default=0)
+    out = []
+    out.append("# blunt benchmark dashboard")
+    out.append("")
+    out.append(f"Generated by `scripts/bench_dashboard.py` from a `blunt_bench` run"
+               f"{f' ({label})' if label else ''}. Times are wall time (UseRealTime); "
+               f"{'medians of ' + str(reps) + ' repetitions' if reps > 1 else 'single runs'}. "
+               "Per-node passes are still normalised per element.")
+    out.append("")
+    out.append("## Machine")
+    out.append("")
+    out.extend(machine_lines(ctx, path))
+    out.append("")
+
+    out.append("## Target")
+    out.append("")
+    t2 = rows.get(("BM_WholeCycle", TARGET_ELEMENTS, 2), {})
+    ns2 = t2.get("ns_per_elem_cycle")
+    sp = speedup(rows, "BM_WholeCycle", TARGET_ELEMENTS, 2)
+    out.append("| check | target | measured | status |")
+    out.append("|---|---|---|---|")
+    if ns2 is None:
+        out.append(f"| BM_WholeCycle/{TARGET_ELEMENTS}/2 ns per element-cycle | <= {TARGET_NS:.0f} | "
+                   "not run | – |")
+    else:
+        out.append(f"| BM_WholeCycle/{TARGET_ELEMENTS}/2 ns per element-cycle | <= {TARGET_NS:.0f} | "
+                   f"{ns2:.1f} | {'PASS' if ns2 <= TARGET_NS else 'FAIL'} |")
+    if sp is None:
+        out.append(f"| speed-up 2 threads over 1 ({TARGET_ELEMENTS} elements) | >= {TARGET_SPEEDUP} | "
+                   "not run | – |")
+    else:
+        out.append(f"| speed-up 2 threads over 1 ({TARGET_ELEMENTS} elements) | >= {TARGET_SPEEDUP} | "
+                   f"{sp:.2f}x | {'PASS' if sp >= TARGET_SPEEDUP else 'FAIL'} |")
+    out.append("")
+
+    out.append("## All benchmarks")
+    out.append("")
+    out.append("| benchmark | pass | elements | threads | ns / element-cycle | Melem/s | "
+               "speed-up vs 1 thread |")
+    out.append("|---|---|---:|---:|---:|---:|---:|")
+    for k in keys:
+        fam, ne, th = k
+        r = rows[k]
+        name = f"{fam}/{ne}/{th}"
+        if r.get("error") and r.get("ns_per_elem_cycle") is None:
+            out.append(f"| `{name}` | {FAMILY_TEXT.get(fam, fam)} | {ne} | {th} | "
+                       f"error: {r['error']} | – | – |")
+            continue
+        s = speedup(rows, fam, ne, th)
+        out.append(f"| `{name}` | {FAMILY_TEXT.get(fam, fam)} | {ne} | {th} | "
+                   f"{fmt(r.get('ns_per_elem_cycle'))} | {fmt(r.get('Melem_per_s'))} | "
+                   f"{'–' if s is None else f'{s:.2f}x'} |")
+    out.append("")
+
+    wc = [k for k in keys if k[0] == "BM_WholeCycle"]
+    if wc:
+        out.append("## Whole cycle, where the time goes")
+        out.append("")
+        out.append("Executor pass timers inside `Solver::step()`, ns per element-cycle; "
+                   "the rest is the serial bookkeeping between passes (dt reduction, failure "
+                   "check, energy sums).")
+        out.append("")
+        out.append("| benchmark | total | hex.internal_force | node.assemble | node.integrate | "
+                   "other | cycles/s |")
+        out.append("|---|---:|---:|---:|---:|---:|---:|")
+        for k in wc:
+            r = rows[k]
+            tot = r.get("ns_per_elem_cycle")
+            parts = [r.get("hex_ns"), r.get("assemble_ns"), r.get("integrate_ns")]
+            other = tot - sum(parts) if tot is not None and None not in parts else None
+            out.append(f"| `{k[0]}/{k[1]}/{k[2]}` | {fmt(tot)} | {fmt(parts[0])} | "
+                       f"{fmt(parts[1])} | {fmt(parts[2])} | {fmt(other)} | "
+                       f"{fmt(r.get('cycles_per_s'), 0)} |")
+        out.append("")
+
+    out.append("## Plot")
+    out.append("")
+    out.append(f"![ns per element-cycle against elements]({png_name})")
+    out.append("")
+    with open(out_md, "w", encoding="utf-8") as f:
+        f.write("\n".join(out))
+
+
+def write_plot(rows, ctx, out_png, label):
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        fail("matplotlib is not available to this interpreter "
+             f"({sys.executable}). Install Debian's package (apt-get install -y "
+             "python3-matplotlib python3-numpy) and run with /usr/bin/python3.")
+
+    colours = {"BM_WholeCycle": "black", "BM_HexForce": "tab:red", "BM_Assembly": "tab:blue",
+               "BM_Integrate": "tab:green"}
+    styles = {1: ("-", "o"), 2: ("--", "s")}
+    fig, ax = plt.subplots(figsize=(9, 5.5), dpi=110)
+    series = {}
+    for (fam, ne, th), r in rows.items():
+        v = r.get("ns_per_elem_cycle")
+        if v is not None:
+            series.setdefault((fam, th), []).append((ne, v))
+    for (fam, th) in sorted(series, key=lambda s: (family_rank(s[0]), s[0], s[1])):
+        pts = sorted(series[(fam, th)])
+        ls, mk = styles.get(th, (":", "^"))
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], linestyle=ls, marker=mk,
+                color=colours.get(fam), linewidth=1.6, markersize=4,
+                label=f"{FAMILY_TEXT.get(fam, fam)}, {th} thread{'s' if th > 1 else ''}")
+    ax.axhline(TARGET_NS, color="tab:orange", linewidth=1.2, linestyle="-.",
+               label=f"target {TARGET_NS:.0f} ns (whole cycle, {TARGET_ELEMENTS}, 2 threads)")
+    ax.axvline(TARGET_ELEMENTS, color="grey", linewidth=0.8, linestyle=":")
+    ax.text(TARGET_ELEMENTS, 0.98, " thorax (37 000)", transform=ax.get_xaxis_transform(),
+            va="top", ha="left", fontsize=8, color="grey")
+    ax.set_xscale("log")
+    ax.set_ylim(bottom=0)
+    ax.set_xlabel("elements")
+    ax.set_ylabel("wall ns per element-cycle")
+    title = f"blunt_bench on {ctx.get('host_name', '?')} ({ctx.get('cpu_model', 'CPU ?')}, " \
+            f"{ctx.get('num_cpus', '?')} CPUs), {str(ctx.get('date', ''))[:10]}"
+    if label:
+        title += f", {label}"
+    ax.set_title(title, fontsize=10)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7.5, ncol=2, loc="upper left", bbox_to_anchor=(0.0, -0.13),
+              frameon=False)
+    fig.tight_layout()
+    fig.savefig(out_png)
+    plt.close(fig)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("json", nargs="?", default=os.path.join(REPO_ROOT, "bench", "results",
+                                                            "latest.json"),
+                    help="Google Benchmark JSON (default: bench/results/latest.json)")
+    ap.add_argument("--out-dir", default=os.path.join(REPO_ROOT, "bench"),
+                    help="where dashboard.md and dashboard.png go (default: bench/)")
+    ap.add_argument("--label", default="", help="run label shown in the dashboard, e.g. 'full'")
+    args = ap.parse_args()
+
+    path = os.path.abspath(args.json)
+    data = load_results(path)
+    rows = collect(data)
+    if not rows:
+        fail(f"'{path}' holds no BM_<family>/<elements>/<threads> results")
+    ctx = data.get("context", {})
+    os.makedirs(args.out_dir, exist_ok=True)
+    out_md = os.path.join(args.out_dir, "dashboard.md")
+    out_png = os.path.join(args.out_dir, "dashboard.png")
+    write_plot(rows, ctx, out_png, args.label)
+    write_markdown(rows, ctx, path, out_md, os.path.basename(out_png), args.label)
+    print(f"bench_dashboard.py: wrote {out_md} and {out_png} ({len(rows)} benchmarks)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,324 @@
+// Tests of the command-line tool: runs the built `blunt` executable (BLUNT_EXE) on scenes written
+// to a fresh temporary directory and checks exit codes, messages and what it leaves on disk.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kValidScene = R"([scene]
+title = "cli test block"
+
+[run]
+end_time = "5 us"
+
+[output]
+history_interval = "1 us"
+
+[materials.steel]
+model = "elastic"
+density = "7850 kg/m^3"
+young_modulus = "210 GPa"
+poisson_ratio = 0.3
+
+[parts.bar]
+material = "steel"
+block = { size = ["100 mm", "20 mm", "20 mm"], divisions = [10, 2, 2] }
+
+[node_sets.left]
+part = "bar"
+face = "x-"
+
+[node_sets.right]
+part = "bar"
+face = "x+"
+
+[element_sets.all]
+part = "bar"
+
+[[initial_velocity]]
+part = "bar"
+velocity = ["-10 m/s", 0, 0]
+
+[[boundary]]
+node_set = "left"
+type = "fixed"
+
+[[history]]
+quantity = "reaction"
+node_set = "left"
+components = "x"
+
+[[history]]
+quantity = "velocity"
+node_set = "right"
+components = "xy"
+
+[[history]]
+quantity = "stress"
+element_set = "all"
+components = "xx"
+)";
+
+int line_of(const std::string& text, const std::string& needle) {
+  const std::size_t at = text.find(needle);
+  if (at == std::string::npos) return 0;
+  int line = 1;
+  for (std::size_t i = 0; i < at; ++i)
+    if (text[i] == '\n') ++line;
+  return line;
+}
+
+std::string with(const std::string& text, const std::string& from, const std::string& to) {
+  const std::size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << "'" << from << "' is not in the scene";
+  if (at == std::string::npos) return text;
+  std::string s = text;
+  s.replace(at, from.size(), to);
+  return s;
+}
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+struct Result {
+  int rc = -1;
+  std::string output;  // stdout and stderr together
+};
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::random_device rd;
+    const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
+    dir_ = fs::temp_directory_path() /
+           ("blunt_cli_" + std::to_string(stamp) + "_" + std::to_string(rd()));
+    ASSERT_TRUE(fs::create_directories(dir_));
+    ASSERT_TRUE(fs::exists(BLUNT_EXE)) << BLUNT_EXE;
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+
+  fs::path write_scene(const std::string& name, const std::string& text) const {
+    const fs::path p = dir_ / name;
+    std::ofstream out(p, std::ios::binary);
+    out << text;
+    return p;
+  }
+
+  // Runs `blunt ARGS` in the temporary directory.
+  Result blunt(const std::string& args) const {
+    const fs::path log = dir_ / "blunt_output.txt";
+    const std::string cmd =
+        "cd '" + dir_.string() + "' && '" + BLUNT_EXE + "' " + args + " > '" + log.string() + "' 2>&1";
+    const int status = std::system(cmd.c_str());
+    Result r;
+    r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.output = read_file(log);
+    fs::remove(log);
+    return r;
+  }
+
+  // A bad scene: `check` and `run` exit 2 naming file:line and the key, and `run` writes nothing.
+  void expect_bad_scene(const std::string& name, const std::string& text, int line,
+                        const std::string& key, const std::string& word) {
+    write_scene(name, text);
+    const std::string where = name + ":" + std::to_string(line) + ":";
+    {
+      SCOPED_TRACE("blunt check " + name);
+      const Result r = blunt("check " + name);
+      EXPECT_EQ(r.rc, 2) << r.output;
+      EXPECT_NE(r.output.find(where), std::string::npos) << r.output;
+      EXPECT_NE(r.output.find(key), std::string::npos) << r.output;
+      EXPECT_NE(r.output.find(word), std::string::npos) << r.output;
+    }
+    {
+      SCOPED_TRACE("blunt run " + name);
+      const fs::path out = dir_ / "result";
+      const Result r = blunt("run " + name + " --out '" + out.string() + "' -q");
+      EXPECT_EQ(r.rc, 2) << r.output;
+      EXPECT_NE(r.output.find(where), std::string::npos) << r.output;
+      EXPECT_NE(r.output.find(key), std::string::npos) << r.output;
+      EXPECT_NE(r.output.find(word), std::string::npos) << r.output;
+      EXPECT_FALSE(fs::exists(out)) << "output directory written for a bad scene";
+      EXPECT_FALSE(fs::exists(out.string() + ".partial")) << "partial output left behind";
+    }
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(Cli, UnknownKeyExits2AndWritesNothing) {
+  const std::string text = with(kValidScene, "poisson_ratio = 0.3", "poisson_ratio = 0.3\ncolor = \"grey\"");
+  expect_bad_scene("bad.toml", text, line_of(text, "color"), "materials.steel.color", "unknown key");
+}
+
+TEST_F(Cli, MissingUnitExits2AndWritesNothing) {
+  const std::string text = with(kValidScene, "young_modulus = \"210 GPa\"", "young_modulus = 210e9");
+  expect_bad_scene("bad.toml", text, line_of(text, "210e9"), "materials.steel.young_modulus",
+                   "needs a unit");
+}
+
+TEST_F(Cli, DanglingReferenceExits2AndWritesNothing) {
+  const std::string text = with(kValidScene, "node_set = \"right\"", "node_set = \"rigth\"");
+  expect_bad_scene("bad.toml", text, line_of(text, "rigth"), "history[1].node_set",
+                   "unknown node set");
+}
+
+TEST_F(Cli, MalformedTomlExits2AndWritesNothing) {
+  const std::string text = with(kValidScene, "[element_sets.all]", "[element_sets.all");
+  expect_bad_scene("bad.toml", text, line_of(text, "[element_sets.all"), "bad.toml",
+                   "malformed TOML");
+}
+
+TEST_F(Cli, InvertedElementExits2AndWritesNothing) {
+  const std::string text = R"([run]
+end_time = "1 us"
+[materials.steel]
+model = "elastic"
+density = "7850 kg/m^3"
+young_modulus = "210 GPa"
+poisson_ratio = 0.3
+[parts.cube]
+material = "steel"
+mesh = { unit = "mm", nodes = [[1, 0, 0, 0], [2, 1, 0, 0], [3, 1, 1, 0], [4, 0, 1, 0], [5, 0, 0, 1], [6, 1, 0, 1], [7, 1, 1, 1], [8, 0, 1, 1]], hexes = [[42, 5, 6, 7, 8, 1, 2, 3, 4]] }
+)";
+  write_scene("inverted.toml", text);
+  const fs::path out = dir_ / "result";
+  const Result r = blunt("run inverted.toml --out '" + out.string() + "' -q");
+  EXPECT_EQ(r.rc, 2) << r.output;
+  EXPECT_NE(r.output.find("inverted.toml"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("element 42"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("part 'cube'"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(out.string() + ".partial"));
+}
+
+TEST_F(Cli, MissingFileExits2AndWritesNothing) {
+  const fs::path out = dir_ / "result";
+  {
+    const Result r = blunt("check nothere.toml");
+    EXPECT_EQ(r.rc, 2) << r.output;
+    EXPECT_NE(r.output.find("nothere.toml"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("cannot open"), std::string::npos) << r.output;
+  }
+  {
+    const Result r = blunt("run nothere.toml --out '" + out.string() + "' -q");
+    EXPECT_EQ(r.rc, 2) << r.output;
+    EXPECT_NE(r.output.find("nothere.toml"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("cannot open"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(out));
+    EXPECT_FALSE(fs::exists(out.string() + ".partial"));
+  }
+}
+
+TEST_F(Cli, BadSceneLeavesAnEarlierResultAlone) {
+  const fs::path out = dir_ / "result";
+  fs::create_directories(out);
+  {
+    std::ofstream keep(out / "histories.csv");
+    keep << "earlier\n";
+  }
+  write_scene("bad.toml", with(kValidScene, "material = \"steel\"", "material = \"stel\""));
+  const Result r = blunt("run bad.toml --out '" + out.string() + "' -q");
+  EXPECT_EQ(r.rc, 2) << r.output;
+  EXPECT_NE(r.output.find("parts.bar.material"), std::string::npos) << r.output;
+  EXPECT_EQ(read_file(out / "histories.csv"), "earlier\n");
+  EXPECT_FALSE(fs::exists(out.string() + ".partial"));
+}
+
+TEST_F(Cli, CheckValidScene) {
+  write_scene("block.toml", kValidScene);
+  const Result r = blunt("check block.toml");
+  ASSERT_EQ(r.rc, 0) << r.output;
+  EXPECT_NE(r.output.find("40 hexahedra"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("99 nodes"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("limited by part 'bar'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("cli test block"), std::string::npos) << r.output;
+}
+
+TEST_F(Cli, RunValidScene) {
+  write_scene("block.toml", kValidScene);
+  const fs::path out = dir_ / "result";
+  const Result r = blunt("run block.toml --out '" + out.string() + "' -q --threads 2");
+  ASSERT_EQ(r.rc, 0) << r.output;
+  EXPECT_TRUE(fs::is_directory(out));
+  EXPECT_FALSE(fs::exists(out.string() + ".partial"));
+  ASSERT_TRUE(fs::exists(out / "histories.csv"));
+  ASSERT_TRUE(fs::exists(out / "scene.toml"));
+  ASSERT_TRUE(fs::exists(out / "summary.txt"));
+  EXPECT_EQ(read_file(out / "scene.toml"), kValidScene);
+  const std::string summary = read_file(out / "summary.txt");
+  EXPECT_NE(summary.find("completed"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("40 hexahedra"), std::string::npos) << summary;
+
+  const std::string csv = read_file(out / "histories.csv");
+  std::istringstream lines(csv);
+  std::string header;
+  ASSERT_TRUE(std::getline(lines, header));
+  EXPECT_EQ(header.rfind("time [s],cycle [-],dt [s]", 0), 0u) << header;
+  std::vector<std::string> cols;
+  {
+    std::istringstream h(header);
+    std::string c;
+    while (std::getline(h, c, ',')) cols.push_back(c);
+  }
+  // time, cycle, dt, then the histories: reaction x, velocity x and y, stress xx (at least)
+  EXPECT_GE(cols.size(), 7u) << header;
+  for (const std::string& c : cols) {
+    const std::size_t open = c.find(" [");
+    EXPECT_TRUE(open != std::string::npos && open > 0 && c.size() > open + 3 && c.back() == ']')
+        << "column without a unit in brackets: '" << c << "'";
+  }
+  EXPECT_NE(header.find("[N]"), std::string::npos) << header;    // reaction force
+  EXPECT_NE(header.find("[m/s]"), std::string::npos) << header;  // velocity
+  EXPECT_NE(header.find("[Pa]"), std::string::npos) << header;   // stress
+  int rows = 0;
+  std::string row;
+  while (std::getline(lines, row)) {
+    if (row.empty()) continue;
+    ++rows;
+    EXPECT_EQ(static_cast<std::size_t>(std::count(row.begin(), row.end(), ',')) + 1, cols.size())
+        << row;
+  }
+  EXPECT_GE(rows, 2) << csv;  // at least t = 0 and the end
+}
+
+TEST_F(Cli, ZeroThreadsIsRejected) {
+  write_scene("block.toml", kValidScene);
+  const fs::path out = dir_ / "result";
+  const Result r = blunt("run block.toml --threads 0 --out '" + out.string() + "' -q");
+  EXPECT_NE(r.rc, 0) << r.output;
+  EXPECT_NE(r.output.find("threads"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(Cli, UnknownSubcommandIsRejected) {
+  const Result r = blunt("frobnicate block.toml");
+  EXPECT_NE(r.rc, 0) << r.output;
+  EXPECT_FALSE(r.output.empty());
+}
+
+TEST_F(Cli, NoSubcommandIsRejected) {
+  const Result r = blunt("");
+  EXPECT_NE(r.rc, 0) << r.output;
+}
+
+}  // namespace

@@ -1,0 +1,237 @@
+// Scalar == SIMD: every kernel evaluated on double, lane by lane, equals the batch result within
+// 2 ulp (design.md Sec. 8). With -ffp-contract=off both paths perform the same operations in the
+// same order, so in practice the results are identical.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "engine/passes.hpp"
+#include "engine/simd.hpp"
+#include "kernels/bulk_viscosity.hpp"
+#include "kernels/hex8_element.hpp"
+#include "kernels/jaumann.hpp"
+#include "scenes/block.hpp"
+#include "test_util.hpp"
+
+namespace blunt {
+namespace {
+
+using simd::Batch;
+constexpr std::size_t W = simd::kLanes;
+
+double lane(const Batch& b, std::size_t l) {
+#if BLUNT_ENABLE_SIMD
+  return b.get(l);
+#else
+  (void)l;
+  return b;
+#endif
+}
+
+Batch from_lanes(const double* v) {
+#if BLUNT_ENABLE_SIMD
+  return Batch::load_unaligned(v);
+#else
+  return v[0];
+#endif
+}
+
+void expect_ulp(double scalar, double simd, const char* what, std::size_t l) {
+  EXPECT_LE(test::ulp_distance(scalar, simd), 2) << what << " lane " << l << ": " << scalar
+                                                 << " vs " << simd;
+}
+
+struct Lanes {
+  double x[8][W], y[8][W], z[8][W], vx[8][W], vy[8][W], vz[8][W];
+  double sig[6][W], hgs[12][W];
+};
+
+Lanes random_lanes(unsigned seed) {
+  Lanes L;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (std::size_t l = 0; l < W; ++l) {
+    double x[8], y[8], z[8];
+    test::distorted_hex(seed * 100 + static_cast<unsigned>(l), 0.2, x, y, z);
+    for (int a = 0; a < 8; ++a) {
+      L.x[a][l] = 1e-2 * x[a];
+      L.y[a][l] = 1e-2 * y[a];
+      L.z[a][l] = 1e-2 * z[a];
+      L.vx[a][l] = u(rng);
+      L.vy[a][l] = u(rng);
+      L.vz[a][l] = u(rng);
+    }
+    for (auto& s : L.sig) s[l] = 1e6 * u(rng);
+    for (auto& h : L.hgs) h[l] = 10.0 * u(rng);
+  }
+  return L;
+}
+
+template <class T>
+void load_lanes(const Lanes& L, std::size_t l, T* x, T* y, T* z, T* vx, T* vy, T* vz,
+                HexState<T>& st);
+
+template <>
+void load_lanes<double>(const Lanes& L, std::size_t l, double* x, double* y, double* z,
+                        double* vx, double* vy, double* vz, HexState<double>& st) {
+  for (int a = 0; a < 8; ++a) {
+    x[a] = L.x[a][l];
+    y[a] = L.y[a][l];
+    z[a] = L.z[a][l];
+    vx[a] = L.vx[a][l];
+    vy[a] = L.vy[a][l];
+    vz[a] = L.vz[a][l];
+  }
+  st.sig = {L.sig[0][l], L.sig[1][l], L.sig[2][l], L.sig[3][l], L.sig[4][l], L.sig[5][l]};
+  for (int a = 0; a < 4; ++a)
+    st.hgs[a] = {L.hgs[3 * a][l], L.hgs[3 * a + 1][l], L.hgs[3 * a + 2][l]};
+  st.e_int = 1.0;
+  st.e_hg = 0.5;
+}
+
+void load_batch(const Lanes& L, Batch* x, Batch* y, Batch* z, Batch* vx, Batch* vy, Batch* vz,
+                HexState<Batch>& st) {
+  for (int a = 0; a < 8; ++a) {
+    x[a] = from_lanes(L.x[a]);
+    y[a] = from_lanes(L.y[a]);
+    z[a] = from_lanes(L.z[a]);
+    vx[a] = from_lanes(L.vx[a]);
+    vy[a] = from_lanes(L.vy[a]);
+    vz[a] = from_lanes(L.vz[a]);
+  }
+  st.sig = {from_lanes(L.sig[0]), from_lanes(L.sig[1]), from_lanes(L.sig[2]),
+            from_lanes(L.sig[3]), from_lanes(L.sig[4]), from_lanes(L.sig[5])};
+  for (int a = 0; a < 4; ++a)
+    st.hgs[a] = {from_lanes(L.hgs[3 * a]), from_lanes(L.hgs[3 * a + 1]), from_lanes(L.hgs[3 * a + 2])};
+  st.e_int = Batch(1.0);
+  st.e_hg = Batch(0.5);
+}
+
+TEST(ScalarSimd, GeometryVolumeGradientFaceArea) {
+  for (unsigned seed = 1; seed <= 10; ++seed) {
+    const Lanes L = random_lanes(seed);
+    Batch x[8], y[8], z[8], vx[8], vy[8], vz[8];
+    HexState<Batch> sb;
+    load_batch(L, x, y, z, vx, vy, vz, sb);
+    HexGeometry<Batch> gb;
+    hex_geometry(x, y, z, gb);
+    Batch bx[8], by[8], bz[8];
+    hex_gradient(gb, bx, by, bz);
+    const Batch ab = hex_max_face_area_sq(x, y, z);
+    for (std::size_t l = 0; l < W; ++l) {
+      double xs[8], ys[8], zs[8], vxs[8], vys[8], vzs[8];
+      HexState<double> ss;
+      load_lanes(L, l, xs, ys, zs, vxs, vys, vzs, ss);
+      HexGeometry<double> g;
+      hex_geometry(xs, ys, zs, g);
+      double b0[8], b1[8], b2[8];
+      hex_gradient(g, b0, b1, b2);
+      expect_ulp(g.volume, lane(gb.volume, l), "volume", l);
+      for (int a = 0; a < 8; ++a) {
+        expect_ulp(b0[a], lane(bx[a], l), "Bx", l);
+        expect_ulp(b1[a], lane(by[a], l), "By", l);
+        expect_ulp(b2[a], lane(bz[a], l), "Bz", l);
+      }
+      expect_ulp(hex_max_face_area_sq(xs, ys, zs), lane(ab, l), "face area", l);
+    }
+  }
+}
+
+TEST(ScalarSimd, JaumannBulkViscosityTimeStep) {
+  std::mt19937_64 rng(42);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double w[3][W], s[6][W], rho[W], len[W], c[W], trd[W];
+  for (std::size_t l = 0; l < W; ++l) {
+    for (auto& v : w) v[l] = 1e3 * u(rng);
+    for (auto& v : s) v[l] = 1e6 * u(rng);
+    rho[l] = 1000 + 500 * u(rng);
+    len[l] = 1e-3 * (1.5 + u(rng));
+    c[l] = 3000 + 1000 * u(rng);
+    trd[l] = 1e3 * u(rng);  // both signs: compression and expansion lanes
+  }
+  const double dt = 1e-6;
+  const BulkViscosity bv;
+  const Sym6<Batch> rb = jaumann_rotate(
+      Sym6<Batch>{from_lanes(s[0]), from_lanes(s[1]), from_lanes(s[2]), from_lanes(s[3]),
+                  from_lanes(s[4]), from_lanes(s[5])},
+      Vec3<Batch>{from_lanes(w[0]), from_lanes(w[1]), from_lanes(w[2])}, Batch(dt));
+  const Batch qb = bulk_viscosity_pressure(bv, from_lanes(rho), from_lanes(len), from_lanes(c),
+                                           from_lanes(trd));
+  const Batch tb = courant_time_step(bv, from_lanes(len), from_lanes(c), from_lanes(trd));
+  for (std::size_t l = 0; l < W; ++l) {
+    const Sym6<double> r = jaumann_rotate(Sym6<double>{s[0][l], s[1][l], s[2][l], s[3][l], s[4][l], s[5][l]},
+                                          Vec3<double>{w[0][l], w[1][l], w[2][l]}, dt);
+    expect_ulp(r.xx, lane(rb.xx, l), "rot xx", l);
+    expect_ulp(r.xy, lane(rb.xy, l), "rot xy", l);
+    expect_ulp(r.zx, lane(rb.zx, l), "rot zx", l);
+    expect_ulp(bulk_viscosity_pressure(bv, rho[l], len[l], c[l], trd[l]), lane(qb, l), "q", l);
+    expect_ulp(courant_time_step(bv, len[l], c[l], trd[l]), lane(tb, l), "dt", l);
+  }
+}
+
+TEST(ScalarSimd, CompleteHexUpdateBothHourglassForms) {
+  const ElasticParams mat = ElasticParams::from_young(7850, 210e9, 0.3);
+  for (int form = 0; form < 2; ++form)
+    for (unsigned seed = 1; seed <= 10; ++seed) {
+      const Lanes L = random_lanes(seed);
+      HexControl ctl;
+      ctl.dt = 1e-7;
+      ctl.hourglass = form == 0 ? HourglassParams{0.1, 0.0} : HourglassParams{0.0, 0.1};
+      Batch x[8], y[8], z[8], vx[8], vy[8], vz[8];
+      HexState<Batch> sb;
+      load_batch(L, x, y, z, vx, vy, vz, sb);
+      HexOutput<Batch> ob;
+      hex8_update(x, y, z, vx, vy, vz, Batch(1e-3), mat, ctl, sb, ob);
+      for (std::size_t l = 0; l < W; ++l) {
+        double xs[8], ys[8], zs[8], vxs[8], vys[8], vzs[8];
+        HexState<double> ss;
+        load_lanes(L, l, xs, ys, zs, vxs, vys, vzs, ss);
+        HexOutput<double> os;
+        hex8_update(xs, ys, zs, vxs, vys, vzs, 1e-3, mat, ctl, ss, os);
+        for (int a = 0; a < 8; ++a) {
+          expect_ulp(os.fx[a], lane(ob.fx[a], l), "fx", l);
+          expect_ulp(os.fy[a], lane(ob.fy[a], l), "fy", l);
+          expect_ulp(os.fz[a], lane(ob.fz[a], l), "fz", l);
+        }
+        expect_ulp(os.dt, lane(ob.dt, l), "dt", l);
+        expect_ulp(os.volume, lane(ob.volume, l), "volume", l);
+        expect_ulp(ss.sig.xx, lane(sb.sig.xx, l), "sxx", l);
+        expect_ulp(ss.sig.yz, lane(sb.sig.yz, l), "syz", l);
+        expect_ulp(ss.e_int, lane(sb.e_int, l), "e_int", l);
+        expect_ulp(ss.e_hg, lane(sb.e_hg, l), "e_hg", l);
+        for (int a = 0; a < 4; ++a) expect_ulp(ss.hgs[a].x, lane(sb.hgs[a].x, l), "hgs", l);
+      }
+    }
+}
+
+// The pass: the SIMD path with gathers and aligned stores equals the scalar path on a model.
+TEST(ScalarSimd, HexPassOnModel) {
+  HexControl ctl;
+  ctl.hourglass = {0.1, 0.0};
+  auto make = [&] {
+    Model m = make_block_model({9, 7, 5}, {0.09, 0.07, 0.05},
+                               ElasticParams::from_young(7850, 210e9, 0.3), ctl);
+    for (std::size_t i = 0; i < m.num_nodes(); ++i) {
+      m.nodes.vx[i] = 3.0 * m.nodes.y[i] + 0.5 * std::sin(100 * m.nodes.z[i]);
+      m.nodes.vy[i] = -2.0 * m.nodes.x[i] * m.nodes.z[i] * 100;
+      m.nodes.vz[i] = std::cos(50 * m.nodes.x[i]);
+    }
+    return m;
+  };
+  Model a = make(), b = make();
+  for (std::size_t c = 0; c < a.hex_chunks.size(); ++c) {
+    HexChunkResult ra, rb;
+    hex_force_chunk(a, a.hex_chunks[c], 1e-7, ra, true);
+    hex_force_chunk(b, b.hex_chunks[c], 1e-7, rb, false);
+    expect_ulp(rb.dt_min, ra.dt_min, "chunk dt", c);
+  }
+  ASSERT_EQ(a.cfx.size(), b.cfx.size());
+  for (std::size_t i = 0; i < a.cfx.size(); ++i) {
+    expect_ulp(b.cfx[i], a.cfx[i], "cfx", i);
+    expect_ulp(b.cfy[i], a.cfy[i], "cfy", i);
+    expect_ulp(b.cfz[i], a.cfz[i], "cfz", i);
+  }
+}
+
+}  // namespace
+}  // namespace blunt

@@ -1,0 +1,41 @@
+// tests/test_util.hpp -- small helpers shared by the tests.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <random>
+
+namespace blunt::test {
+
+// Unit-cube corners in the hex node order of kernels/hex8.hpp.
+inline constexpr double kXi[8] = {-1, 1, 1, -1, -1, 1, 1, -1};
+inline constexpr double kEta[8] = {-1, -1, 1, 1, -1, -1, 1, 1};
+inline constexpr double kZeta[8] = {-1, -1, -1, -1, 1, 1, 1, 1};
+
+// A distorted hexahedron: the cube [0,1]^3 scaled, sheared and with corners perturbed by up to
+// `amp` (fraction of the edge), deterministic for a seed.
+inline void distorted_hex(unsigned seed, double amp, double x[8], double y[8], double z[8]) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-amp, amp);
+  for (int a = 0; a < 8; ++a) {
+    const double px = 0.5 * (1 + kXi[a]), py = 0.5 * (1 + kEta[a]), pz = 0.5 * (1 + kZeta[a]);
+    x[a] = 2.0 * px + 0.3 * py + u(rng);
+    y[a] = 1.5 * py + 0.2 * pz + u(rng);
+    z[a] = 1.2 * pz + 0.1 * px + u(rng);
+  }
+}
+
+// Distance in units in the last place between two doubles.
+inline std::int64_t ulp_distance(double a, double b) {
+  if (a == b) return 0;
+  std::int64_t ia, ib;
+  std::memcpy(&ia, &a, 8);
+  std::memcpy(&ib, &b, 8);
+  if (ia < 0) ia = INT64_MIN - ia;
+  if (ib < 0) ib = INT64_MIN - ib;
+  return ia > ib ? ia - ib : ib - ia;
+}
+
+}  // namespace blunt::test
