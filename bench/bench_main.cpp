@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_common.hpp"
 #include "engine/simd.hpp"
 
 #ifndef BLUNT_ARCH_NAME
@@ -104,6 +105,13 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::AddCustomContext("cpu_model", cpu_model());
+  std::string blocks;
+  for (const std::int64_t n : blunt::bench::element_counts()) {
+    const auto d = blunt::bench::block_divisions(n);
+    blocks += (blocks.empty() ? "" : ", ") + std::to_string(n) + "=" + std::to_string(d[0]) + "x" +
+              std::to_string(d[1]) + "x" + std::to_string(d[2]);
+  }
+  benchmark::AddCustomContext("blunt_blocks", blocks + " (cubic elements, edge 10 mm, steel)");
   benchmark::AddCustomContext("blunt_arch", BLUNT_ARCH_NAME);
   benchmark::AddCustomContext("blunt_isa", isa_name());
   benchmark::AddCustomContext("blunt_simd_lanes", std::to_string(blunt::simd::kLanes));

@@ -177,6 +177,12 @@ class Tab {
         one.precision(17);
         one << c[i] << " " << unit;
         if (!units::parse_quantity(one.str(), q, err)) fail_at(n, key, err);
+        double sys_scale;
+        if (q.dim == units::kDimensionless && d != units::kDimensionless && c[i] != 0.0 &&
+            !ctx_.system.empty() && units::system_scale(ctx_.system, d, sys_scale)) {
+          v[i] = c[i] * sys_scale;  // bare numbers in the declared unit system
+          continue;
+        }
         if (!(q.dim == d) && !(q.dim == units::kDimensionless && c[i] == 0.0))
           fail_at(n, key, "is " + kind_name(q.dim) + " (" + units::si_name(q.dim) + ") but " +
                               kind_name(d) + " (" + units::si_name(d) + ") is expected");

@@ -12,7 +12,7 @@ namespace blunt {
 
 std::string SourceLoc::str() const {
   std::ostringstream s;
-  s << file << ":" << line << ": " << key;
+  s << file << ":" << line << ": error: " << key;
   return s.str();
 }
 
@@ -190,7 +190,11 @@ BuiltScene build_scene(const SceneSpec& spec) {
   try {
     out.model = b.build();
   } catch (const InputError& e) {
-    throw InputError(spec.file + ": " + e.what());
+    // name the part's declaration (file, line, key) when the message is about one part
+    const std::string what = e.what();
+    for (const PartSpec& ps : spec.parts)
+      if (what.find("part '" + ps.name + "'") != std::string::npos) fail(ps.loc, what);
+    throw InputError(spec.file + ": " + what);
   }
   Model& m = out.model;
   for (const NodeSetSpec& s : spec.node_sets) m.registry.node_sets.push_back(select_nodes(m, s, id_map));

@@ -127,6 +127,8 @@ def machine_lines(ctx, path):
     lines.append(f"- host: `{ctx.get('host_name', '?')}`, CPU: {ctx.get('cpu_model', '?')}, "
                  f"{ctx.get('num_cpus', '?')} CPUs at {ctx.get('mhz_per_cpu', '?')} MHz")
     isa = ctx.get("blunt_isa")
+    if ctx.get("blunt_blocks"):
+        lines.append(f"- models: {ctx['blunt_blocks']}")
     if isa:
         lines.append(f"- build: {ctx.get('blunt_build', '?')}, arch `{ctx.get('blunt_arch', '?')}`, "
                      f"ISA {isa}, SIMD {ctx.get('blunt_simd', '?')} "
@@ -211,7 +213,8 @@ def write_markdown(rows, ctx, path, out_md, png_name, label):
             r = rows[k]
             tot = r.get("ns_per_elem_cycle")
             parts = [r.get("hex_ns"), r.get("assemble_ns"), r.get("integrate_ns")]
-            other = tot - sum(parts) if tot is not None and None not in parts else None
+            # why: each column is a median of its own, so a tiny negative rest is noise: show 0
+            other = max(tot - sum(parts), 0.0) if tot is not None and None not in parts else None
             out.append(f"| `{k[0]}/{k[1]}/{k[2]}` | {fmt(tot)} | {fmt(parts[0])} | "
                        f"{fmt(parts[1])} | {fmt(parts[2])} | {fmt(other)} | "
                        f"{fmt(r.get('cycles_per_s'), 0)} |")
@@ -253,10 +256,11 @@ def write_plot(rows, ctx, out_png, label):
     ax.axhline(TARGET_NS, color="tab:orange", linewidth=1.2, linestyle="-.",
                label=f"target {TARGET_NS:.0f} ns (whole cycle, {TARGET_ELEMENTS}, 2 threads)")
     ax.axvline(TARGET_ELEMENTS, color="grey", linewidth=0.8, linestyle=":")
-    ax.text(TARGET_ELEMENTS, 0.98, " thorax (37 000)", transform=ax.get_xaxis_transform(),
-            va="top", ha="left", fontsize=8, color="grey")
+    ax.text(TARGET_ELEMENTS, 0.02, " thorax (37 000)", transform=ax.get_xaxis_transform(),
+            va="bottom", ha="left", fontsize=8, color="grey")
+    # why: log y, so that the per-node passes (a few ns) and the whole cycle (tens of ns) both read
     ax.set_xscale("log")
-    ax.set_ylim(bottom=0)
+    ax.set_yscale("log")
     ax.set_xlabel("elements")
     ax.set_ylabel("wall ns per element-cycle")
     title = f"blunt_bench on {ctx.get('host_name', '?')} ({ctx.get('cpu_model', 'CPU ?')}, " \

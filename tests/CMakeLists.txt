@@ -22,3 +22,8 @@ target_compile_definitions(blunt_tests PRIVATE
   BLUNT_EXE="$<TARGET_FILE:blunt>")
 add_dependencies(blunt_tests blunt)
 gtest_discover_tests(blunt_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# GPU-ready check: every kernel compiles as device code with nvcc (skipped when nvcc is absent).
+add_test(NAME device_compile_kernels
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/device/compile_check.sh)
+set_tests_properties(device_compile_kernels PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

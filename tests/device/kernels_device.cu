@@ -1,0 +1,73 @@
+// Device-compile check (issue 2, "GPU-ready"): every kernel in kernels/ instantiated for double
+// inside __global__ functions. Only compiled (nvcc -c), never run.
+#include "kernels/bulk_viscosity.hpp"
+#include "kernels/hex8.hpp"
+#include "kernels/hex8_element.hpp"
+#include "kernels/hourglass.hpp"
+#include "kernels/jaumann.hpp"
+#include "kernels/materials/elastic.hpp"
+#include "kernels/math.hpp"
+#include "kernels/tensor.hpp"
+
+namespace {
+
+struct Soa {
+  const double *x, *y, *z, *vx, *vy, *vz, *mass;
+  double *f, *dt, *vol;
+};
+
+__global__ void hex_element_kernel(Soa s, blunt::ElasticParams mat, blunt::HexControl ctl, int n) {
+  const int e = blockIdx.x * blockDim.x + threadIdx.x;
+  if (e >= n) return;
+  double x[8], y[8], z[8], vx[8], vy[8], vz[8];
+  for (int a = 0; a < 8; ++a) {
+    x[a] = s.x[8 * e + a];
+    y[a] = s.y[8 * e + a];
+    z[a] = s.z[8 * e + a];
+    vx[a] = s.vx[8 * e + a];
+    vy[a] = s.vy[8 * e + a];
+    vz[a] = s.vz[8 * e + a];
+  }
+  blunt::HexState<double> st{};
+  blunt::HexOutput<double> out;
+  blunt::hex8_update(x, y, z, vx, vy, vz, s.mass[e], mat, ctl, st, out);
+  for (int a = 0; a < 8; ++a) s.f[24 * e + a] = out.fx[a] + out.fy[a] + out.fz[a];
+  s.dt[e] = out.dt;
+  s.vol[e] = out.volume;
+}
+
+__global__ void hex_pieces_kernel(const double* in, double* out) {
+  double x[8], y[8], z[8], b[3][8];
+  for (int a = 0; a < 8; ++a) {
+    x[a] = in[a];
+    y[a] = in[8 + a];
+    z[a] = in[16 + a];
+  }
+  blunt::HexGeometry<double> g;
+  blunt::hex_geometry(x, y, z, g);
+  blunt::hex_gradient(g, b[0], b[1], b[2]);
+  double modes[8], back[8];
+  blunt::hex_modes(x, modes);
+  blunt::hex_unmodes(modes, back);
+  blunt::Vec3<double> ev[8];
+  for (int k = 0; k < 8; ++k) ev[k] = g.e[k];
+  const blunt::Mat3<double> l = blunt::hex_velocity_gradient_v(g, ev);
+  blunt::Vec3<double> q[4];
+  blunt::hourglass_velocities(g, ev, l, q);
+  const blunt::Sym6<double> s = blunt::jaumann_rotate(blunt::sym(l), blunt::skew_axial(l), 1e-6);
+  const blunt::Sym6<double> s2 =
+      blunt::material_update(blunt::ElasticParams{1000.0, 1e6, 1e6}, s, blunt::deviator(s), 1e-6);
+  const blunt::BulkViscosity bv;
+  out[0] = g.volume + blunt::hex_gradient_norm_sq(g) + blunt::hex_max_face_area_sq(x, y, z) +
+           b[0][0] + back[0] + q[0].x + blunt::von_mises_sq(s2) +
+           blunt::bulk_viscosity_pressure(bv, 1000.0, 1e-3, 50.0, -10.0) +
+           blunt::courant_time_step(bv, 1e-3, 50.0, -10.0) + blunt::math::abs(s2.xy);
+}
+
+}  // namespace
+
+void launch_all(Soa s, blunt::ElasticParams m, blunt::HexControl c, int n, const double* in,
+                double* out) {
+  hex_element_kernel<<<(n + 127) / 128, 128>>>(s, m, c, n);
+  hex_pieces_kernel<<<1, 1>>>(in, out);
+}
