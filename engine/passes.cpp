@@ -10,8 +10,10 @@ namespace blunt {
 
 namespace {
 
-// One element (T = double) or kLanes elements (T = Batch) starting at e.
-template <class T, class Mat>
+// One element (T = double) or kLanes elements (T = Batch) starting at e. kStiff: the group uses
+// the stiffness hourglass form, whose 12 state arrays are only read and written then (why: they
+// are a third of the element state traffic and stay zero in the viscous form).
+template <class T, bool kStiff, class Mat>
 inline void hex_lanes(Model& m, HexGroup& g, const Mat& mat, const HexControl& ctl,
                       std::size_t e, T& dt_out, T& vol_out) {
   using simd::gather_as;
@@ -32,9 +34,10 @@ inline void hex_lanes(Model& m, HexGroup& g, const Mat& mat, const HexControl& c
                    load_as<T>(g.sig[2].data() + e), load_as<T>(g.sig[3].data() + e),
                    load_as<T>(g.sig[4].data() + e), load_as<T>(g.sig[5].data() + e)};
   for (int a = 0; a < 4; ++a)
-    st.hgs[a] = Vec3<T>{load_as<T>(g.hgs[static_cast<std::size_t>(3 * a)].data() + e),
-                        load_as<T>(g.hgs[static_cast<std::size_t>(3 * a + 1)].data() + e),
-                        load_as<T>(g.hgs[static_cast<std::size_t>(3 * a + 2)].data() + e)};
+    st.hgs[a] = kStiff ? Vec3<T>{load_as<T>(g.hgs[static_cast<std::size_t>(3 * a)].data() + e),
+                                 load_as<T>(g.hgs[static_cast<std::size_t>(3 * a + 1)].data() + e),
+                                 load_as<T>(g.hgs[static_cast<std::size_t>(3 * a + 2)].data() + e)}
+                       : Vec3<T>{T(0.0), T(0.0), T(0.0)};
   st.e_int = load_as<T>(g.e_int.data() + e);
   st.e_hg = load_as<T>(g.e_hg.data() + e);
   const T mass = load_as<T>(g.mass.data() + e);
@@ -49,7 +52,7 @@ inline void hex_lanes(Model& m, HexGroup& g, const Mat& mat, const HexControl& c
   store(g.sig[3].data() + e, st.sig.xy);
   store(g.sig[4].data() + e, st.sig.yz);
   store(g.sig[5].data() + e, st.sig.zx);
-  for (int a = 0; a < 4; ++a) {
+  for (int a = 0; kStiff && a < 4; ++a) {
     store(g.hgs[static_cast<std::size_t>(3 * a)].data() + e, st.hgs[a].x);
     store(g.hgs[static_cast<std::size_t>(3 * a + 1)].data() + e, st.hgs[a].y);
     store(g.hgs[static_cast<std::size_t>(3 * a + 2)].data() + e, st.hgs[a].z);
@@ -67,7 +70,7 @@ inline void hex_lanes(Model& m, HexGroup& g, const Mat& mat, const HexControl& c
   vol_out = out.volume;
 }
 
-template <class Mat>
+template <bool kStiff, class Mat>
 void hex_chunk_typed(Model& m, HexGroup& g, const Mat& mat, const HexChunk& c, double dt,
                      HexChunkResult& r, bool use_simd) {
   HexControl ctl = g.control;
@@ -82,7 +85,7 @@ void hex_chunk_typed(Model& m, HexGroup& g, const Mat& mat, const HexChunk& c, d
     Batch bmin(std::numeric_limits<double>::infinity());
     for (; e + w <= c.end; e += w) {
       Batch dte, vol;
-      hex_lanes<Batch>(m, g, mat, ctl, e, dte, vol);
+      hex_lanes<Batch, kStiff>(m, g, mat, ctl, e, dte, vol);
       const auto good = (vol > Batch(0.0)) & (dte > Batch(0.0));
       if (!xsimd::all(good) && bad < 0) {
         for (std::size_t l = 0; l < w; ++l)
@@ -102,7 +105,7 @@ void hex_chunk_typed(Model& m, HexGroup& g, const Mat& mat, const HexChunk& c, d
 #endif
   for (; e < c.end; ++e) {
     double dte, vol;
-    hex_lanes<double>(m, g, mat, ctl, e, dte, vol);
+    hex_lanes<double, kStiff>(m, g, mat, ctl, e, dte, vol);
     if ((!(vol > 0.0) || !(dte > 0.0)) && bad < 0) bad = static_cast<std::int32_t>(e);
     dt_min = std::min(dt_min, dte);
   }
@@ -115,8 +118,15 @@ void hex_chunk_typed(Model& m, HexGroup& g, const Mat& mat, const HexChunk& c, d
 
 void hex_force_chunk(Model& m, const HexChunk& c, double dt, HexChunkResult& r, bool use_simd) {
   HexGroup& g = m.groups[static_cast<std::size_t>(c.group)];
-  std::visit([&](const auto& mat) { hex_chunk_typed(m, g, mat, c, dt, r, use_simd); },
-             g.material);
+  const bool stiff = g.control.hourglass.kappa_stiff != 0.0;
+  std::visit(
+      [&](const auto& mat) {
+        if (stiff)
+          hex_chunk_typed<true>(m, g, mat, c, dt, r, use_simd);
+        else
+          hex_chunk_typed<false>(m, g, mat, c, dt, r, use_simd);
+      },
+      g.material);
 }
 
 void node_assemble_chunk(Model& m, std::size_t chunk) {
@@ -151,27 +161,36 @@ void node_integrate_chunk(Model& m, std::size_t chunk, double dt_prev, double dt
   const double inv_dt_mid = 1.0 / dt_mid;
   double ke = 0.0, wb = 0.0, wa = 0.0;
   for (std::size_t i = b; i < e; ++i) {
-    const double im = n.inv_mass[i], mass = n.mass[i];
-    const std::uint8_t bc = n.bc[i];
-    double v0[3] = {n.vx[i], n.vy[i], n.vz[i]};
-    const double f[3] = {n.fx[i], n.fy[i], n.fz[i]};
-    const double vp[3] = {n.vpx[i], n.vpy[i], n.vpz[i]};
-    double v1[3], rf[3];
-    for (int d = 0; d < 3; ++d) {
-      const bool con = (bc >> d) & 1u;
-      v1[d] = con ? vp[d] : v0[d] + dt_mid * (f[d] * im);
-      rf[d] = con ? mass * (v1[d] - v0[d]) * inv_dt_mid - f[d] : 0.0;
+    const double mass = n.mass[i];
+    const double v0[3] = {n.vx[i], n.vy[i], n.vz[i]};
+    double v1[3];
+    if (n.bc[i] == 0) {  // why: the common case reads no prescribed values, writes no reaction
+      const double h = dt_mid * n.inv_mass[i];
+      v1[0] = v0[0] + h * n.fx[i];
+      v1[1] = v0[1] + h * n.fy[i];
+      v1[2] = v0[2] + h * n.fz[i];
+    } else {
+      const std::uint8_t bc = n.bc[i];
+      const double im = n.inv_mass[i];
+      const double f[3] = {n.fx[i], n.fy[i], n.fz[i]};
+      const double vp[3] = {n.vpx[i], n.vpy[i], n.vpz[i]};
+      double rf[3];
+      for (int d = 0; d < 3; ++d) {
+        const bool con = (bc >> d) & 1u;
+        v1[d] = con ? vp[d] : v0[d] + dt_mid * (f[d] * im);
+        rf[d] = con ? mass * (v1[d] - v0[d]) * inv_dt_mid - f[d] : 0.0;
+      }
+      wb += 0.5 * dt_prev * (rf[0] * v0[0] + rf[1] * v0[1] + rf[2] * v0[2]);
+      wa += 0.5 * dt_next * (rf[0] * v1[0] + rf[1] * v1[1] + rf[2] * v1[2]);
+      n.rx[i] = rf[0];
+      n.ry[i] = rf[1];
+      n.rz[i] = rf[2];
     }
     ke += 0.25 * mass * (v0[0] * v0[0] + v0[1] * v0[1] + v0[2] * v0[2] + v1[0] * v1[0] +
                          v1[1] * v1[1] + v1[2] * v1[2]);
-    wb += 0.5 * dt_prev * (rf[0] * v0[0] + rf[1] * v0[1] + rf[2] * v0[2]);
-    wa += 0.5 * dt_next * (rf[0] * v1[0] + rf[1] * v1[1] + rf[2] * v1[2]);
     n.vx[i] = v1[0];
     n.vy[i] = v1[1];
     n.vz[i] = v1[2];
-    n.rx[i] = rf[0];
-    n.ry[i] = rf[1];
-    n.rz[i] = rf[2];
     n.x[i] += dt_next * v1[0];
     n.y[i] += dt_next * v1[1];
     n.z[i] += dt_next * v1[2];

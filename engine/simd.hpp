@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 #include "kernels/math.hpp"
 
@@ -15,6 +16,20 @@
 #if defined(__AVX512F__) || defined(__AVX2__)
 #include <immintrin.h>
 #endif
+#endif
+
+#if BLUNT_ENABLE_SIMD && defined(__AVX512F__)
+// xsimd 8.1 has no fused multiply-add for its AVX-512 targets: its generic fallback computes
+// x * y + z with two roundings, while the scalar lanes (kernels/math.hpp) fuse on FMA hardware.
+// This overload, found by argument-dependent lookup and more specialised than xsimd's template,
+// makes the AVX-512 lanes fuse too, so scalar and SIMD round identically.
+namespace xsimd {
+template <class A, class = std::enable_if_t<std::is_base_of_v<avx512f, A>>>
+inline batch<double, A> fma(const batch<double, A>& x, const batch<double, A>& y,
+                            const batch<double, A>& z) noexcept {
+  return _mm512_fmadd_pd(x, y, z);
+}
+}  // namespace xsimd
 #endif
 
 namespace blunt::simd {

@@ -10,3 +10,13 @@
 #else
 #define BLUNT_HD
 #endif
+
+// BLUNT_FORCE_INLINE: for the large element kernels, so that the caller's loads and stores fuse
+// with the kernel body instead of going through stack arrays.
+#if defined(__CUDACC__)
+#define BLUNT_FORCE_INLINE __forceinline__
+#elif defined(__GNUC__)
+#define BLUNT_FORCE_INLINE inline __attribute__((always_inline))
+#else
+#define BLUNT_FORCE_INLINE inline
+#endif

@@ -128,6 +128,7 @@ BLUNT_HD inline T hex_gradient_norm_sq(const HexGeometry<T>& g) {
 // Unnormalised velocity gradient sum_a v_a (x) B_a = V L (units m^3/s), from velocity modes.
 template <class T>
 BLUNT_HD inline Mat3<T> hex_velocity_gradient_v(const HexGeometry<T>& g, const Vec3<T>* ev) {
+  using blunt::math::fma;
   Mat3<T> m;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) m.a[i][j] = T(0);
@@ -135,7 +136,7 @@ BLUNT_HD inline Mat3<T> hex_velocity_gradient_v(const HexGeometry<T>& g, const V
     const T vk[3] = {ev[k].x, ev[k].y, ev[k].z};
     const T dk[3] = {g.d[k].x, g.d[k].y, g.d[k].z};
     for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) m.a[i][j] = m.a[i][j] + vk[i] * dk[j];
+      for (int j = 0; j < 3; ++j) m.a[i][j] = fma(vk[i], dk[j], m.a[i][j]);
   }
   return m;
 }

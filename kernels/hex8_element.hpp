@@ -48,7 +48,7 @@ struct HexOutput {
 };
 
 template <class T, class MatParams>
-BLUNT_HD inline void hex8_update(const T* x, const T* y, const T* z, const T* vx, const T* vy,
+BLUNT_HD BLUNT_FORCE_INLINE void hex8_update(const T* x, const T* y, const T* z, const T* vx, const T* vy,
                                  const T* vz, const T& mass, const MatParams& mat,
                                  const HexControl& ctl, HexState<T>& st, HexOutput<T>& out) {
   using namespace blunt::math;
@@ -124,7 +124,7 @@ BLUNT_HD inline void hex8_update(const T* x, const T* y, const T* z, const T* vx
     const T qa[3] = {qh[a].x * inv_v, qh[a].y * inv_v, qh[a].z * inv_v};
     const T ea[3] = {g.e[4 + a].x, g.e[4 + a].y, g.e[4 + a].z};
     for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) p.a[i][j] = p.a[i][j] - qa[i] * ea[j];
+      for (int j = 0; j < 3; ++j) p.a[i][j] = fma(-qa[i], ea[j], p.a[i][j]);
   }
   T fkx[8], fky[8], fkz[8];
   fkx[0] = T(0);

@@ -8,6 +8,7 @@
 // Units: w in rad/s, dt in s, stress in Pa.
 #pragma once
 
+#include "kernels/math.hpp"
 #include "kernels/tensor.hpp"
 
 namespace blunt {
@@ -36,13 +37,14 @@ template <class T>
 BLUNT_HD inline Sym6<T> rotate(const Mat3<T>& r, const Sym6<T>& s) {
   // t = R sigma
   Mat3<T> t;
+  using blunt::math::fma;
   for (int i = 0; i < 3; ++i) {
-    t.a[i][0] = r.a[i][0] * s.xx + r.a[i][1] * s.xy + r.a[i][2] * s.zx;
-    t.a[i][1] = r.a[i][0] * s.xy + r.a[i][1] * s.yy + r.a[i][2] * s.yz;
-    t.a[i][2] = r.a[i][0] * s.zx + r.a[i][1] * s.yz + r.a[i][2] * s.zz;
+    t.a[i][0] = fma(r.a[i][2], s.zx, fma(r.a[i][1], s.xy, r.a[i][0] * s.xx));
+    t.a[i][1] = fma(r.a[i][2], s.yz, fma(r.a[i][1], s.yy, r.a[i][0] * s.xy));
+    t.a[i][2] = fma(r.a[i][2], s.zz, fma(r.a[i][1], s.yz, r.a[i][0] * s.zx));
   }
   auto tr = [&](int i, int j) {
-    return t.a[i][0] * r.a[j][0] + t.a[i][1] * r.a[j][1] + t.a[i][2] * r.a[j][2];
+    return fma(t.a[i][2], r.a[j][2], fma(t.a[i][1], r.a[j][1], t.a[i][0] * r.a[j][0]));
   };
   return {tr(0, 0), tr(1, 1), tr(2, 2), tr(0, 1), tr(1, 2), tr(2, 0)};
 }

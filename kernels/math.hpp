@@ -1,7 +1,7 @@
 // kernels/math.hpp -- scalar overloads of the lane-wise math the kernels call unqualified.
 //
 // A kernel templated on T calls `select(mask, a, b)`, `sqrt(x)`, `min(a, b)`, `max(a, b)` and
-// `abs(x)` unqualified after `using namespace blunt::math;`. For T = double these overloads are
+// `abs(x)` and `fma(a, b, c)` unqualified after `using namespace blunt::math;`. For T = double these overloads are
 // found; for T = xsimd::batch<double> argument-dependent lookup finds xsimd's. The scalar min/max
 // follow the x86 SIMD convention (the second operand is returned when the comparison is false,
 // e.g. for NaN), so a scalar lane and a SIMD lane give identical bits.
@@ -18,5 +18,14 @@ BLUNT_HD inline double sqrt(double x) noexcept { return ::sqrt(x); }
 BLUNT_HD inline double min(double a, double b) noexcept { return a < b ? a : b; }
 BLUNT_HD inline double max(double a, double b) noexcept { return a > b ? a : b; }
 BLUNT_HD inline double abs(double x) noexcept { return ::fabs(x); }
+// a * b + c, fused where the target has FMA (as xsimd's batch fma is), unfused otherwise, so that
+// scalar and SIMD lanes round identically on every target.
+BLUNT_HD inline double fma(double a, double b, double c) noexcept {
+#if defined(__CUDA_ARCH__) || defined(__FMA__)
+  return ::fma(a, b, c);
+#else
+  return a * b + c;
+#endif
+}
 
 }  // namespace blunt::math

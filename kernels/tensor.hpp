@@ -7,6 +7,7 @@
 #pragma once
 
 #include "kernels/config.hpp"
+#include "kernels/math.hpp"
 
 namespace blunt {
 
@@ -38,13 +39,17 @@ template <class T>
 BLUNT_HD inline Vec3<T> operator*(const T& s, const Vec3<T>& v) {
   return {s * v.x, s * v.y, s * v.z};
 }
+// The products below use explicit fma (kernels/math.hpp): fewer instructions, and the same
+// rounding in scalar and SIMD lanes because contraction is never left to the compiler.
 template <class T>
 BLUNT_HD inline T dot(const Vec3<T>& u, const Vec3<T>& v) {
-  return u.x * v.x + u.y * v.y + u.z * v.z;
+  using blunt::math::fma;
+  return fma(u.z, v.z, fma(u.y, v.y, u.x * v.x));
 }
 template <class T>
 BLUNT_HD inline Vec3<T> cross(const Vec3<T>& u, const Vec3<T>& v) {
-  return {u.y * v.z - u.z * v.y, u.z * v.x - u.x * v.z, u.x * v.y - u.y * v.x};
+  using blunt::math::fma;
+  return {fma(u.y, v.z, -(u.z * v.y)), fma(u.z, v.x, -(u.x * v.z)), fma(u.x, v.y, -(u.y * v.x))};
 }
 
 template <class T>
@@ -66,7 +71,9 @@ BLUNT_HD inline T trace(const Sym6<T>& a) {
 // Double contraction a : b.
 template <class T>
 BLUNT_HD inline T ddot(const Sym6<T>& a, const Sym6<T>& b) {
-  return a.xx * b.xx + a.yy * b.yy + a.zz * b.zz + T(2) * (a.xy * b.xy + a.yz * b.yz + a.zx * b.zx);
+  using blunt::math::fma;
+  const T shear = fma(a.zx, b.zx, fma(a.yz, b.yz, a.xy * b.xy));
+  return fma(T(2), shear, fma(a.zz, b.zz, fma(a.yy, b.yy, a.xx * b.xx)));
 }
 template <class T>
 BLUNT_HD inline Sym6<T> deviator(const Sym6<T>& a) {
@@ -82,15 +89,17 @@ BLUNT_HD inline T von_mises_sq(const Sym6<T>& a) {
 // Symmetric tensor times vector.
 template <class T>
 BLUNT_HD inline Vec3<T> mul(const Sym6<T>& a, const Vec3<T>& v) {
-  return {a.xx * v.x + a.xy * v.y + a.zx * v.z, a.xy * v.x + a.yy * v.y + a.yz * v.z,
-          a.zx * v.x + a.yz * v.y + a.zz * v.z};
+  using blunt::math::fma;
+  return {fma(a.zx, v.z, fma(a.xy, v.y, a.xx * v.x)), fma(a.yz, v.z, fma(a.yy, v.y, a.xy * v.x)),
+          fma(a.zz, v.z, fma(a.yz, v.y, a.zx * v.x))};
 }
 // General tensor times vector.
 template <class T>
 BLUNT_HD inline Vec3<T> mul(const Mat3<T>& m, const Vec3<T>& v) {
-  return {m.a[0][0] * v.x + m.a[0][1] * v.y + m.a[0][2] * v.z,
-          m.a[1][0] * v.x + m.a[1][1] * v.y + m.a[1][2] * v.z,
-          m.a[2][0] * v.x + m.a[2][1] * v.y + m.a[2][2] * v.z};
+  using blunt::math::fma;
+  return {fma(m.a[0][2], v.z, fma(m.a[0][1], v.y, m.a[0][0] * v.x)),
+          fma(m.a[1][2], v.z, fma(m.a[1][1], v.y, m.a[1][0] * v.x)),
+          fma(m.a[2][2], v.z, fma(m.a[2][1], v.y, m.a[2][0] * v.x))};
 }
 template <class T>
 BLUNT_HD inline Sym6<T> sym(const Mat3<T>& m) {

@@ -78,7 +78,12 @@ out="$results/blunt_bench-$mode-$stamp.json"
 partial="$results/.partial-$mode-$stamp.json"
 trap 'rm -f "$partial"' EXIT
 
-echo "bench.sh: $mode run, $(nproc 2>/dev/null || echo '?') CPUs, load $(cut -d' ' -f1-3 /proc/loadavg 2>/dev/null || echo '?')"
+load1="$(cut -d' ' -f1 /proc/loadavg 2>/dev/null || echo 0)"
+echo "bench.sh: $mode run, $(nproc 2>/dev/null || echo '?') CPUs, load average $load1"
+if awk -v l="$load1" 'BEGIN { exit !(l > 0.5) }'; then
+  echo "bench.sh: warning: load average $load1: other processes share the CPUs, and a 2-thread" \
+       "benchmark then measures them too (see bench/README.md)" >&2
+fi
 "$bin" "${args[@]}" --benchmark_out="$partial" --benchmark_out_format=json ${extra[@]+"${extra[@]}"}
 mv "$partial" "$out"
 cp "$out" "$results/latest-$mode.json"
