@@ -1,6 +1,7 @@
-// bench/bench_alloc.cpp -- counts every C++ heap allocation of the benchmark process, so that each
-// benchmark can report allocs_per_iter (expected 0: the cycle must not allocate, design.md Sec. 11).
-// Replaces the global allocation functions; they forward to malloc/aligned_alloc and free.
+// bench/bench_alloc.cpp -- counts every C++ heap allocation of the benchmark process, so that a
+// benchmark can check that its timed loop allocates nothing (design.md Sec. 11; AllocProbe in
+// bench_common.hpp). Replaces the global allocation functions; they forward to malloc,
+// aligned_alloc and free.
 #include <atomic>
 #include <cstdint>
 #include <cstdlib>

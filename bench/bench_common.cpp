@@ -151,9 +151,7 @@ void set_element_counters(benchmark::State& state, std::int64_t num_elem) {
 }
 
 void apply_sweep(benchmark::internal::Benchmark* b) {
-  b->ArgsProduct({element_counts(), thread_counts()})
-      ->UseRealTime()
-      ->Unit(benchmark::kMicrosecond);
+  b->ArgsProduct({element_counts(), thread_counts()})->UseRealTime()->Unit(benchmark::kMicrosecond);
 }
 
 }  // namespace blunt::bench

@@ -11,6 +11,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "engine/executor.hpp"
@@ -55,15 +56,20 @@ void set_element_counters(benchmark::State& state, std::int64_t num_elem);
 // Number of C++ heap allocations (operator new) so far in this process (bench_alloc.cpp).
 std::int64_t allocation_count();
 
-// Counts the allocations between its construction and report(); report() adds the counter
-// allocs_per_iter (expected 0). Construct it just before the timing loop.
+// Counts the allocations between its construction and check(); check() turns any allocation
+// inside the timed loop into a benchmark error (design.md Sec. 11: allocate once, reuse), so that
+// a regression shows in CI instead of as a slow number. Construct it just before the loop.
+// (No counter: a constant 0 gives a NaN coefficient of variation, which is not valid JSON.)
 class AllocProbe {
  public:
   AllocProbe() : start_(allocation_count()) {}
-  void report(benchmark::State& state) const {
-    const auto n = static_cast<double>(allocation_count() - start_);
-    const auto it = static_cast<double>(state.iterations());
-    state.counters["allocs_per_iter"] = it > 0 ? n / it : n;
+  void check(benchmark::State& state) const {
+    const std::int64_t n = allocation_count() - start_;
+    if (n != 0 && !state.error_occurred()) {
+      const std::string msg = std::to_string(n) + " heap allocations inside the timed loop (" +
+                              std::to_string(state.iterations()) + " iterations)";
+      state.SkipWithError(msg.c_str());
+    }
   }
 
  private:

@@ -3,26 +3,20 @@
 //   BM_WholeCycle/<elements>/<threads>   element forces + failure check + dt + assembly +
 //                                        velocity targets + integration + energy partial sums
 //
-// Besides ns_per_elem_cycle and Melem_per_s it reports cycles_per_s and the executor's own
-// per-pass wall time (hex_ns, assemble_ns, integrate_ns, per element-cycle), so the dashboard
-// shows where a cycle goes. The target (bench/README.md): 37 000 elements, 2 threads,
-// <= 40 ns per element-cycle, and >= 1.8x faster than 1 thread.
+// Besides ns_per_elem_cycle and Melem_per_s it reports cycles_per_s and, for every pass the
+// executor timed inside the loop, "pass_ns/<pass name>" (wall ns per element-cycle), so the
+// dashboard shows where a cycle goes whatever passes the solver is made of.
+// The target (bench/README.md): 37 000 elements, 2 threads, <= 40 ns per element-cycle, and
+// >= 1.8x faster than 1 thread.
 #include <benchmark/benchmark.h>
 
 #include <exception>
-#include <string>
 
 #include "bench/bench_common.hpp"
 #include "engine/solver.hpp"
 
 namespace blunt::bench {
 namespace {
-
-double pass_seconds(const Executor& ex, const std::string& name) {
-  for (const PassStat& s : ex.stats())
-    if (s.name == name) return s.seconds;
-  return 0.0;
-}
 
 void BM_WholeCycle(benchmark::State& state) {
   const std::int64_t ne = state.range(0);
@@ -41,20 +35,23 @@ void BM_WholeCycle(benchmark::State& state) {
     for (auto _ : state) {
       solver.step();
     }
-    probe.report(state);
+    probe.check(state);
   } catch (const std::exception& e) {
     state.SkipWithError(e.what());
     return;
   }
-  if (solver.finished()) state.SkipWithError("the solver reached t_end during the benchmark");
+  if (state.error_occurred()) return;
+  if (solver.finished()) {
+    state.SkipWithError("the solver reached t_end during the benchmark");
+    return;
+  }
   set_element_counters(state, ne);
   state.counters["exec_threads"] = static_cast<double>(state.range(1));
   state.counters["cycles_per_s"] =
       benchmark::Counter(1.0, benchmark::Counter::kIsIterationInvariantRate);
   const double per = 1e9 / (static_cast<double>(state.iterations()) * static_cast<double>(ne));
-  state.counters["hex_ns"] = pass_seconds(ex, "hex.internal_force") * per;
-  state.counters["assemble_ns"] = pass_seconds(ex, "node.assemble") * per;
-  state.counters["integrate_ns"] = pass_seconds(ex, "node.integrate") * per;
+  for (const PassStat& p : ex.stats())
+    if (p.calls > 0) state.counters["pass_ns/" + p.name] = p.seconds * per;
 }
 
 }  // namespace

@@ -48,9 +48,12 @@ std::string cpu_model() {
     return b == std::string::npos ? std::string() : l.substr(b);
   };
   while (std::getline(in, line) && !line.empty()) {
-    if (line.rfind("model name", 0) == 0) name = value(line);
-    else if (line.rfind("cpu family", 0) == 0) family = value(line);
-    else if (line.rfind("model", 0) == 0 && line.rfind("model name", 0) != 0) model = value(line);
+    if (line.rfind("model name", 0) == 0)
+      name = value(line);
+    else if (line.rfind("cpu family", 0) == 0)
+      family = value(line);
+    else if (line.rfind("model", 0) == 0 && line.rfind("model name", 0) != 0)
+      model = value(line);
   }
   if (name.empty()) return "unknown";
   if (!family.empty() && !model.empty()) name += " (family " + family + ", model " + model + ")";

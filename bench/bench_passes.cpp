@@ -25,7 +25,7 @@ struct PassSetup {
   std::vector<HexChunkResult> hex_results;
   std::vector<NodeChunkResult> node_results;
 
-  PassSetup(benchmark::State& state)
+  explicit PassSetup(benchmark::State& state)
       : model(block_model(state.range(0))), exec(executor(static_cast<int>(state.range(1)))) {
     reset_state(model);
     hex_results.resize(model.hex_chunks.size());
@@ -33,20 +33,27 @@ struct PassSetup {
   }
 
   // One element pass and one assembly: non-zero corner forces, stresses and nodal forces.
-  void prime(benchmark::State& state) {
+  // Returns false (and flags the benchmark) when the state is not the intended one.
+  bool prime(benchmark::State& state) {
     for (std::size_t c = 0; c < model.hex_chunks.size(); ++c)
       hex_force_chunk(model, model.hex_chunks[c], kDt, hex_results[c]);
     for (std::size_t c = 0; c < model.num_node_chunks; ++c) node_assemble_chunk(model, c);
     for (const HexChunkResult& r : hex_results)
-      if (r.bad >= 0) state.SkipWithError("inverted element in the benchmark state");
-    if (!(hourglass_energy(model) > 0.0))
+      if (r.bad >= 0) {
+        state.SkipWithError("inverted element in the benchmark state");
+        return false;
+      }
+    if (!(hourglass_energy(model) > 0.0)) {
       state.SkipWithError("benchmark state does not excite the hourglass modes");
+      return false;
+    }
+    return true;
   }
 };
 
 void BM_HexForce(benchmark::State& state) {
   PassSetup s(state);
-  s.prime(state);
+  if (!s.prime(state)) return;
   const int pass = s.exec.pass_id("hex.internal_force");
   Model& m = s.model;
   HexChunkResult* res = s.hex_results.data();
@@ -62,14 +69,14 @@ void BM_HexForce(benchmark::State& state) {
     benchmark::DoNotOptimize(res);
     benchmark::ClobberMemory();
   }
-  probe.report(state);
+  probe.check(state);
   set_element_counters(state, state.range(0));
   state.counters["exec_threads"] = static_cast<double>(state.range(1));
 }
 
 void BM_Assembly(benchmark::State& state) {
   PassSetup s(state);
-  s.prime(state);
+  if (!s.prime(state)) return;
   const int pass = s.exec.pass_id("node.assemble");
   Model& m = s.model;
   const std::function<void(std::size_t)> body = [&m](std::size_t c) { node_assemble_chunk(m, c); };
@@ -80,14 +87,14 @@ void BM_Assembly(benchmark::State& state) {
     s.exec.run(pass, n, body);
     benchmark::ClobberMemory();
   }
-  probe.report(state);
+  probe.check(state);
   set_element_counters(state, state.range(0));
   state.counters["exec_threads"] = static_cast<double>(state.range(1));
 }
 
 void BM_Integrate(benchmark::State& state) {
   PassSetup s(state);
-  s.prime(state);
+  if (!s.prime(state)) return;
   const int pass = s.exec.pass_id("node.integrate");
   Model& m = s.model;
   NodeChunkResult* res = s.node_results.data();
@@ -102,7 +109,7 @@ void BM_Integrate(benchmark::State& state) {
     benchmark::DoNotOptimize(res);
     benchmark::ClobberMemory();
   }
-  probe.report(state);
+  probe.check(state);
   set_element_counters(state, state.range(0));
   state.counters["exec_threads"] = static_cast<double>(state.range(1));
 }

@@ -32,10 +32,15 @@ void Executor::run(int pass, std::size_t n, const std::function<void(std::size_t
     for (std::size_t i = 0; i < n; ++i) body(i);
   } else {
     arena_->arena.execute([&] {
-      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1),
-                        [&](const tbb::blocked_range<std::size_t>& r) {
-                          for (std::size_t i = r.begin(); i != r.end(); ++i) body(i);
-                        });
+      // why static: every pass gives each thread the same contiguous share of the chunks, so the
+      // elements a thread updates and the nodes it then integrates stay in that core's caches
+      // (the results do not depend on it: chunks are fixed by the model).
+      tbb::parallel_for(
+          tbb::blocked_range<std::size_t>(0, n, 1),
+          [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t i = r.begin(); i != r.end(); ++i) body(i);
+          },
+          tbb::static_partitioner());
     });
   }
   const auto t1 = std::chrono::steady_clock::now();

@@ -23,7 +23,8 @@ struct PassStat {
 
 class Executor {
  public:
-  // threads <= 1: serial loop in the calling thread; otherwise a TBB arena of that many threads.
+  // threads <= 1: serial loop in the calling thread; otherwise a TBB arena of that many threads,
+// each taking the same contiguous share of the task indices in every pass.
   explicit Executor(int threads = 1);
   ~Executor();
   Executor(const Executor&) = delete;

@@ -43,8 +43,7 @@ void apply_velocity_bcs(Model& m) {
 Solver::Solver(Model& model, Executor& exec, const SolverOptions& options)
     : model_(model), exec_(exec), opt_(options) {
   pass_hex_ = exec_.pass_id("hex.internal_force");
-  pass_assemble_ = exec_.pass_id("node.assemble");
-  pass_integrate_ = exec_.pass_id("node.integrate");
+  pass_node_ = exec_.pass_id("node.assemble+integrate");
   pass_bc_ = exec_.pass_id("bc.velocity");
   pass_energy_ = exec_.pass_id("energy.reduce");
   hex_results_.resize(model_.hex_chunks.size());
@@ -122,10 +121,11 @@ void Solver::step() {
   dt_next_ = dt;
 
   // 4-6. nodes
-  exec_.run(pass_assemble_, model_.num_node_chunks,
-            [&](std::size_t c) { node_assemble_chunk(model_, c); });
   apply_velocity_targets(t_ + 0.5 * dt_next_);
-  exec_.run(pass_integrate_, model_.num_node_chunks, [&](std::size_t c) {
+  // why one task for both: a chunk's forces are still in cache when it is integrated, and the
+  // cycle has one synchronisation less
+  exec_.run(pass_node_, model_.num_node_chunks, [&](std::size_t c) {
+    node_assemble_chunk(model_, c);
     node_integrate_chunk(model_, c, dt_prev_, dt_next_, node_results_[c]);
   });
   double ke = 0.0, wb = 0.0, wa = 0.0;

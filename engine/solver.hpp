@@ -4,10 +4,10 @@
 //   1. hex.internal_force: stresses sigma_n, corner forces, element time steps (x_n, v_{n-1/2})
 //   2. failure check: an inverted/degenerate element or a non-finite value stops the run
 //   3. dt_{n+1/2} = safety * min(element estimates) (or the fixed step), clipped to end on t_end
-//   4. node.assemble: f_n = sum of corner forces in a fixed order
-//   5. prescribed-velocity targets at t_{n+1/2}
-//   6. node.integrate: v_{n+1/2} = v_{n-1/2} + dt_mid f_n / m, constrained dofs prescribed
-//      (reactions r_n), x_{n+1} = x_n + dt_{n+1/2} v_{n+1/2}; kinetic energy and reaction work
+//   4. prescribed-velocity targets at t_{n+1/2}
+//   5. node.assemble+integrate, per node chunk: f_n = sum of corner forces in a fixed order, then
+//      v_{n+1/2} = v_{n-1/2} + dt_mid f_n / m, constrained dofs prescribed (reactions r_n),
+//      x_{n+1} = x_n + dt_{n+1/2} v_{n+1/2}; kinetic energy and reaction work
 // After step() the solver reports the state at t_n: time(), energy(), reactions, stresses.
 // The next step() first moves to t_{n+1}.
 #pragma once
@@ -71,7 +71,7 @@ class Solver {
   Model& model_;
   Executor& exec_;
   SolverOptions opt_;
-  int pass_hex_, pass_assemble_, pass_integrate_, pass_energy_, pass_bc_;
+  int pass_hex_, pass_node_, pass_energy_, pass_bc_;
   std::vector<HexChunkResult> hex_results_;
   std::vector<NodeChunkResult> node_results_;
   std::vector<double> chunk_energy_;

@@ -24,7 +24,7 @@ while [[ $# -gt 0 ]]; do
     --short) mode=short ;;
     --full) mode=full ;;
     --no-build) build=0 ;;
-    -h|--help) sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,13p' "$root/scripts/bench.sh" | sed 's/^# \{0,1\}//'; exit 0 ;;
     --) shift; extra=("$@"); break ;;
     *) echo "bench.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
@@ -54,19 +54,23 @@ if [[ ! -x "$bin" ]]; then
   exit 1
 fi
 
+# Both modes: 3 repetitions, medians only, repetitions randomly interleaved across benchmarks.
+# why interleaved: the speed of these shared VMs drifts over seconds to minutes (bench/README.md,
+# "Noise"); interleaving spreads the drift over the 1- and 2-thread runs alike, so the speed-up
+# is not biased by when each was measured.
+common=(--benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+        --benchmark_enable_random_interleaving=true)
 if [[ $mode == short ]]; then
   # why: 1.7.1 takes plain seconds (0.05), not "0.05s"; the filter is matched against the
   # internal name, which ends in /real_time, so it is not anchored after the thread count
   args=(
     "--benchmark_filter=^BM_(HexForce|Assembly|Integrate|WholeCycle)/1000/|^BM_(HexForce|WholeCycle)/37000/"
-    --benchmark_min_time=0.05
-    --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+    --benchmark_min_time=0.05 "${common[@]}"
   )
+  label="short: min time 0.05 s, medians of 3 interleaved repetitions"
 else
-  args=(
-    --benchmark_min_time=0.5
-    --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
-  )
+  args=(--benchmark_min_time=0.5 "${common[@]}")
+  label="full: min time 0.5 s, medians of 3 interleaved repetitions"
 fi
 
 results="bench/results"
@@ -78,11 +82,23 @@ out="$results/blunt_bench-$mode-$stamp.json"
 partial="$results/.partial-$mode-$stamp.json"
 trap 'rm -f "$partial"' EXIT
 
-load1="$(cut -d' ' -f1 /proc/loadavg 2>/dev/null || echo 0)"
-echo "bench.sh: $mode run, $(nproc 2>/dev/null || echo '?') CPUs, load average $load1"
-if awk -v l="$load1" 'BEGIN { exit !(l > 0.5) }'; then
-  echo "bench.sh: warning: load average $load1: other processes share the CPUs, and a 2-thread" \
-       "benchmark then measures them too (see bench/README.md)" >&2
+# CPU use by other processes over one second, before the run (%): the load average would still
+# count the build that just ran.
+cpu_busy() {
+  local a b
+  read -r -a a < /proc/stat
+  sleep 1
+  read -r -a b < /proc/stat
+  local busy=0 total=0 i
+  for i in 1 2 3 6 7 8; do busy=$((busy + b[i] - a[i])); done
+  for i in 1 2 3 4 5 6 7 8; do total=$((total + b[i] - a[i])); done
+  echo $((total > 0 ? 100 * busy / total : 0))
+}
+busy="$(cpu_busy 2>/dev/null || echo 0)"
+echo "bench.sh: $mode run, $(nproc 2>/dev/null || echo '?') CPUs, ${busy}% busy before the start"
+if [[ "$busy" -gt 10 ]]; then
+  echo "bench.sh: warning: other processes use ${busy}% of the CPUs; a 2-thread benchmark then" \
+       "measures them too (see bench/README.md, 'Noise')" >&2
 fi
 "$bin" "${args[@]}" --benchmark_out="$partial" --benchmark_out_format=json ${extra[@]+"${extra[@]}"}
 mv "$partial" "$out"
@@ -90,4 +106,6 @@ cp "$out" "$results/latest-$mode.json"
 cp "$out" "$results/latest.json"
 echo "bench.sh: results in $out"
 
-"$PYTHON" scripts/bench_dashboard.py "$out" --out-dir bench --label "$mode"
+# --strict: exit non-zero when a benchmark reported an error (an allocation in a timed loop, an
+# inverted element, a solver failure); a missed performance target is reported, not fatal.
+"$PYTHON" scripts/bench_dashboard.py "$out" --out-dir bench --label "$label" --strict

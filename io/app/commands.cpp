@@ -76,13 +76,21 @@ int cmd_run(const RunArgs& a) {
   try {
     const SceneSpec spec = read_scene_file(a.scene);
     scene = build_scene(spec);
-    scene.model.registry.parts.shrink_to_fit();
     const fs::path out = a.out.empty() ? fs::path("out") / fs::path(a.scene).stem() : fs::path(a.out);
     if (fs::exists(out) && !fs::is_directory(out))
       throw InputError(out.string() + ": error: --out exists and is not a directory");
     fmt::print(stderr, "blunt run {}: {}\n", a.scene, model_line(scene.model));
     fmt::print(stderr, "end time {:.6g} s, {} thread(s)\n", scene.options.t_end, a.threads);
 
+    if (scene.options.dt_fixed > 0.0) {
+      Executor probe(1);
+      Solver s(scene.model, probe, scene.options);
+      double dt_crit = std::numeric_limits<double>::infinity();
+      for (double d : s.element_time_steps()) dt_crit = std::min(dt_crit, d);
+      if (scene.options.dt_fixed > dt_crit)
+        fmt::print(stderr, "warning: the fixed time step {:.4e} s exceeds the stable limit {:.4e} s\n",
+                   scene.options.dt_fixed, dt_crit);
+    }
     Progress progress(stderr, scene.options.t_end, !a.quiet);
     RunConfig cfg;
     cfg.threads = a.threads;
