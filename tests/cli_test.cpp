@@ -301,6 +301,26 @@ TEST_F(Cli, RunValidScene) {
   EXPECT_GE(rows, 2) << csv;  // at least t = 0 and the end
 }
 
+// A run that inverts an element (a face driven through the block far faster than the wave
+// speed) exits 3, names the element, part, cycle and time, and keeps the histories so far.
+TEST_F(Cli, InvertedElementDuringRunExits3) {
+  std::string text = with(kValidScene, "velocity = [\"-10 m/s\", 0, 0]", "velocity = [\"0 m/s\", 0, 0]");
+  text = with(text, "end_time = \"5 us\"", "end_time = \"200 us\"");
+  text += "\n[[boundary]]\nnode_set = \"right\"\ntype = \"velocity\"\ndofs = \"x\"\n"
+          "velocity = [\"-20000 m/s\", 0, 0]\n";
+  write_scene("crush.toml", text);
+  const fs::path out = dir_ / "result";
+  const Result r = blunt("run crush.toml --out '" + out.string() + "' -q");
+  EXPECT_EQ(r.rc, 3) << r.output;
+  EXPECT_NE(r.output.find("part 'bar'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("inverted"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("cycle "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("time "), std::string::npos) << r.output;
+  ASSERT_TRUE(fs::exists(out / "summary.txt"));
+  EXPECT_NE(read_file(out / "summary.txt").find("FAILED"), std::string::npos);
+  EXPECT_TRUE(fs::exists(out / "histories.csv"));
+}
+
 TEST_F(Cli, ZeroThreadsIsRejected) {
   write_scene("block.toml", kValidScene);
   const fs::path out = dir_ / "result";
