@@ -5,12 +5,17 @@
 #include <tbb/task_arena.h>
 
 #include <chrono>
+#include <deque>
 
 namespace blunt {
 
 struct Executor::Arena {
   explicit Arena(int n) : arena(n) {}
   tbb::task_arena arena;
+  // One affinity partitioner per pass: TBB replays the chunk->thread mapping of the pass's last
+  // run (so a thread finds its elements and nodes in its own caches) but still steals work when
+  // a thread falls behind (on a virtual machine a vCPU can stall for milliseconds).
+  std::deque<tbb::affinity_partitioner> affinity;
 };
 
 Executor::Executor(int threads) : threads_(threads < 1 ? 1 : threads) {
@@ -32,15 +37,14 @@ void Executor::run(int pass, std::size_t n, const std::function<void(std::size_t
     for (std::size_t i = 0; i < n; ++i) body(i);
   } else {
     arena_->arena.execute([&] {
-      // why static: every pass gives each thread the same contiguous share of the chunks, so the
-      // elements a thread updates and the nodes it then integrates stay in that core's caches
-      // (the results do not depend on it: chunks are fixed by the model).
+      // The results do not depend on the mapping: chunks are fixed by the model.
+      while (arena_->affinity.size() <= static_cast<std::size_t>(pass)) arena_->affinity.emplace_back();
       tbb::parallel_for(
           tbb::blocked_range<std::size_t>(0, n, 1),
           [&](const tbb::blocked_range<std::size_t>& r) {
             for (std::size_t i = r.begin(); i != r.end(); ++i) body(i);
           },
-          tbb::static_partitioner());
+          arena_->affinity[static_cast<std::size_t>(pass)]);
     });
   }
   const auto t1 = std::chrono::steady_clock::now();

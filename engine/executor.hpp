@@ -24,7 +24,8 @@ struct PassStat {
 class Executor {
  public:
   // threads <= 1: serial loop in the calling thread; otherwise a TBB arena of that many threads,
-// each taking the same contiguous share of the task indices in every pass.
+// each pass with its own affinity partitioner (chunk->thread mapping replayed, work stealing
+// kept).
   explicit Executor(int threads = 1);
   ~Executor();
   Executor(const Executor&) = delete;
