@@ -49,6 +49,22 @@ struct PassSetup {
     }
     return true;
   }
+
+  // The timed loop shared by the pass benchmarks: one warm-up call, then one pass per iteration,
+  // no heap allocation allowed inside, counters per element.
+  void time_pass(benchmark::State& state, int pass, std::size_t n,
+                 const std::function<void(std::size_t)>& body, const void* results) {
+    exec.run(pass, n, body);  // warm-up
+    const AllocProbe probe;
+    for (auto _ : state) {
+      exec.run(pass, n, body);
+      benchmark::DoNotOptimize(results);
+      benchmark::ClobberMemory();
+    }
+    probe.check(state);
+    set_element_counters(state, state.range(0));
+    state.counters["exec_threads"] = static_cast<double>(state.range(1));
+  }
 };
 
 void BM_HexForce(benchmark::State& state) {
@@ -62,16 +78,7 @@ void BM_HexForce(benchmark::State& state) {
     hex_force_chunk(m, m.hex_chunks[c], kDt, res[c]);
   };
   const std::size_t n = m.hex_chunks.size();
-  s.exec.run(pass, n, body);  // warm-up
-  const AllocProbe probe;
-  for (auto _ : state) {
-    s.exec.run(pass, n, body);
-    benchmark::DoNotOptimize(res);
-    benchmark::ClobberMemory();
-  }
-  probe.check(state);
-  set_element_counters(state, state.range(0));
-  state.counters["exec_threads"] = static_cast<double>(state.range(1));
+  s.time_pass(state, pass, n, body, res);
 }
 
 void BM_Assembly(benchmark::State& state) {
@@ -81,15 +88,7 @@ void BM_Assembly(benchmark::State& state) {
   Model& m = s.model;
   const std::function<void(std::size_t)> body = [&m](std::size_t c) { node_assemble_chunk(m, c); };
   const std::size_t n = m.num_node_chunks;
-  s.exec.run(pass, n, body);
-  const AllocProbe probe;
-  for (auto _ : state) {
-    s.exec.run(pass, n, body);
-    benchmark::ClobberMemory();
-  }
-  probe.check(state);
-  set_element_counters(state, state.range(0));
-  state.counters["exec_threads"] = static_cast<double>(state.range(1));
+  s.time_pass(state, pass, n, body, nullptr);
 }
 
 void BM_Integrate(benchmark::State& state) {
@@ -102,16 +101,7 @@ void BM_Integrate(benchmark::State& state) {
     node_integrate_chunk(m, c, kDt, kDt, res[c]);
   };
   const std::size_t n = m.num_node_chunks;
-  s.exec.run(pass, n, body);
-  const AllocProbe probe;
-  for (auto _ : state) {
-    s.exec.run(pass, n, body);
-    benchmark::DoNotOptimize(res);
-    benchmark::ClobberMemory();
-  }
-  probe.check(state);
-  set_element_counters(state, state.range(0));
-  state.counters["exec_threads"] = static_cast<double>(state.range(1));
+  s.time_pass(state, pass, n, body, res);
 }
 
 }  // namespace

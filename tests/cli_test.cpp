@@ -1,6 +1,8 @@
 // Tests of the command-line tool: runs the built `blunt` executable (BLUNT_EXE) on scenes written
 // to a fresh temporary directory and checks exit codes, messages and what it leaves on disk.
 #include <gtest/gtest.h>
+
+#include "test_util.hpp"
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -16,6 +18,9 @@
 namespace {
 
 namespace fs = std::filesystem;
+using blunt::test::line_of;
+using blunt::test::with;
+using blunt::test::read_file;
 
 const std::string kValidScene = R"([scene]
 title = "cli test block"
@@ -70,31 +75,6 @@ quantity = "stress"
 element_set = "all"
 components = "xx"
 )";
-
-int line_of(const std::string& text, const std::string& needle) {
-  const std::size_t at = text.find(needle);
-  if (at == std::string::npos) return 0;
-  int line = 1;
-  for (std::size_t i = 0; i < at; ++i)
-    if (text[i] == '\n') ++line;
-  return line;
-}
-
-std::string with(const std::string& text, const std::string& from, const std::string& to) {
-  const std::size_t at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << "'" << from << "' is not in the scene";
-  if (at == std::string::npos) return text;
-  std::string s = text;
-  s.replace(at, from.size(), to);
-  return s;
-}
-
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 struct Result {
   int rc = -1;

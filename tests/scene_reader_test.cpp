@@ -8,6 +8,7 @@
 #include <string>
 
 #include "engine/error.hpp"
+#include "test_util.hpp"
 #include "engine/model.hpp"
 #include "io/scene_reader.hpp"
 #include "scenes/scene_spec.hpp"
@@ -15,6 +16,9 @@
 namespace {
 
 namespace fs = std::filesystem;
+using blunt::test::line_of;
+using blunt::test::with;
+using blunt::test::read_file;
 
 // A small valid scene with units on every quantity.
 const std::string kScene = R"(# minimal scene
@@ -60,26 +64,6 @@ quantity = "stress"
 element_set = "all"
 components = "xx xy"
 )";
-
-// 1-based line of the first line of text that contains needle (0 if none).
-int line_of(const std::string& text, const std::string& needle) {
-  const std::size_t at = text.find(needle);
-  if (at == std::string::npos) return 0;
-  int line = 1;
-  for (std::size_t i = 0; i < at; ++i)
-    if (text[i] == '\n') ++line;
-  return line;
-}
-
-// text with the first occurrence of from replaced by to (from must occur).
-std::string with(const std::string& text, const std::string& from, const std::string& to) {
-  const std::size_t at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << "'" << from << "' is not in the scene";
-  if (at == std::string::npos) return text;
-  std::string s = text;
-  s.replace(at, from.size(), to);
-  return s;
-}
 
 // Reads text and returns the InputError message (test failure when no InputError is thrown).
 std::string error_of(const std::string& text, const std::string& name = "bad.toml") {

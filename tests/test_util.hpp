@@ -1,11 +1,17 @@
 // tests/test_util.hpp -- small helpers shared by the tests.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <random>
+#include <sstream>
+#include <string>
 
 namespace blunt::test {
 
@@ -36,6 +42,33 @@ inline std::int64_t ulp_distance(double a, double b) {
   if (ia < 0) ia = INT64_MIN - ia;
   if (ib < 0) ib = INT64_MIN - ib;
   return ia > ib ? ia - ib : ib - ia;
+}
+
+// 1-based line of the first line of text that contains needle (0 if none).
+inline int line_of(const std::string& text, const std::string& needle) {
+  const std::size_t at = text.find(needle);
+  if (at == std::string::npos) return 0;
+  int line = 1;
+  for (std::size_t i = 0; i < at; ++i)
+    if (text[i] == '\n') ++line;
+  return line;
+}
+
+// text with the first occurrence of from replaced by to (from must occur).
+inline std::string with(const std::string& text, const std::string& from, const std::string& to) {
+  const std::size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << "'" << from << "' is not in the scene";
+  if (at == std::string::npos) return text;
+  std::string s = text;
+  s.replace(at, from.size(), to);
+  return s;
+}
+
+inline std::string read_file(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
 }
 
 }  // namespace blunt::test
