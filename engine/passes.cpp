@@ -25,6 +25,9 @@ inline void hex_lanes(Model& m, HexGroup& g, const Mat& mat, const HexControl& c
     x[k] = gather_as<T>(n.x.data(), idx);
     y[k] = gather_as<T>(n.y.data(), idx);
     z[k] = gather_as<T>(n.z.data(), idx);
+  }
+  for (int k = 0; k < 8; ++k) {
+    const std::int32_t* idx = g.conn[static_cast<std::size_t>(k)].data() + e;
     vx[k] = gather_as<T>(n.vx.data(), idx);
     vy[k] = gather_as<T>(n.vy.data(), idx);
     vz[k] = gather_as<T>(n.vz.data(), idx);

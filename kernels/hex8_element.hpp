@@ -54,6 +54,8 @@ BLUNT_HD BLUNT_FORCE_INLINE void hex8_update(const T* x, const T* y, const T* z,
   using namespace blunt::math;
   HexGeometry<T> g;
   hex_geometry(x, y, z, g);
+  // why here: the positions are not needed after this, which shortens their live range
+  const T amax_sq = hex_max_face_area_sq(x, y, z);
   const T vol = g.volume;
   const T vol_s = select(vol > T(0), vol, T(1));  // why: no 0/0 in degenerate lanes
   const T inv_v = T(1) / vol_s;
@@ -83,7 +85,6 @@ BLUNT_HD BLUNT_FORCE_INLINE void hex8_update(const T* x, const T* y, const T* z,
   const T rho = mass * inv_v;
   const T mod(mat.wave_modulus());
   const T c = sqrt(mod / rho);
-  const T amax_sq = hex_max_face_area_sq(x, y, z);
   const T len = vol_s / sqrt(select(amax_sq > T(0), amax_sq, T(1)));
   const T q = bulk_viscosity_pressure(ctl.bulk, rho, len, c, tr_d);
 
