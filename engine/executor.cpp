@@ -33,7 +33,7 @@ int Executor::pass_id(const std::string& name) {
 
 void Executor::run(int pass, std::size_t n, const std::function<void(std::size_t)>& body) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (!arena_) {
+  if (!arena_ || n < 2) {  // why: nothing to share; skip the fork/join
     for (std::size_t i = 0; i < n; ++i) body(i);
   } else {
     arena_->arena.execute([&] {

@@ -122,7 +122,7 @@ struct Model {
   std::size_t num_node_chunks = 0;
 
   static constexpr std::uint32_t kHexChunk = 128;    // elements per task
-  static constexpr std::uint32_t kNodeChunk = 1024;  // nodes per task
+  static constexpr std::uint32_t kNodeChunk = 512;  // nodes per task
 
   std::size_t num_elements() const;
   std::size_t num_nodes() const { return nodes.size(); }
