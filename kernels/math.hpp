@@ -18,6 +18,12 @@ BLUNT_HD inline double sqrt(double x) noexcept { return ::sqrt(x); }
 BLUNT_HD inline double min(double a, double b) noexcept { return a < b ? a : b; }
 BLUNT_HD inline double max(double a, double b) noexcept { return a > b ? a : b; }
 BLUNT_HD inline double abs(double x) noexcept { return ::fabs(x); }
+// Transcendental functions: the scalar lanes use the C library, the SIMD lanes xsimd's own
+// implementations; the two agree to about 1 ulp (not bit for bit), which the material tests
+// allow for.
+BLUNT_HD inline double log(double x) noexcept { return ::log(x); }
+BLUNT_HD inline double exp(double x) noexcept { return ::exp(x); }
+BLUNT_HD inline double pow(double x, double y) noexcept { return ::pow(x, y); }
 // a * b + c, fused where the target has FMA (as xsimd's batch fma is), unfused otherwise, so that
 // scalar and SIMD lanes round identically on every target.
 BLUNT_HD inline double fma(double a, double b, double c) noexcept {

@@ -6,6 +6,7 @@
 #include "kernels/hourglass.hpp"
 #include "kernels/jaumann.hpp"
 #include "kernels/materials/elastic.hpp"
+#include "kernels/materials/johnson_cook.hpp"
 #include "kernels/math.hpp"
 #include "kernels/tensor.hpp"
 
@@ -64,10 +65,21 @@ __global__ void hex_pieces_kernel(const double* in, double* out) {
            blunt::courant_time_step(bv, 1e-3, 50.0, -10.0) + blunt::math::abs(s2.xy);
 }
 
+__global__ void johnson_cook_kernel(blunt::JohnsonCookParams p, double* sig, double* eps_p,
+                                    double* temp, int n) {
+  const int e = blockIdx.x * blockDim.x + threadIdx.x;
+  if (e >= n) return;
+  const blunt::Sym6<double> trial{sig[6 * e], sig[6 * e + 1], sig[6 * e + 2],
+                                  sig[6 * e + 3], sig[6 * e + 4], sig[6 * e + 5]};
+  const blunt::Sym6<double> s = blunt::jc_radial_return(p, trial, eps_p[e], 100.0, temp[e]);
+  sig[6 * e] = s.xx + blunt::jc_flow_stress(p, eps_p[e], 100.0, temp[e]) * blunt::jc_failed(p, eps_p[e]);
+}
+
 }  // namespace
 
 void launch_all(Soa s, blunt::ElasticParams m, blunt::HexControl c, int n, const double* in,
                 double* out) {
   hex_element_kernel<<<(n + 127) / 128, 128>>>(s, m, c, n);
   hex_pieces_kernel<<<1, 1>>>(in, out);
+  johnson_cook_kernel<<<1, 32>>>(blunt::JohnsonCookParams{}, out, out, out, 1);
 }

@@ -1,0 +1,122 @@
+// kernels/materials/johnson_cook.hpp -- Johnson-Cook elasto-plasticity: flow stress, hardening
+// slope, radial return with adiabatic heating and the failure strain (Johnson & Cook 1983,
+// "A constitutive model and data for metals subjected to large strains, high strain rates and
+// high temperatures", Proc. 7th Int. Symp. Ballistics, 541-547).
+//
+// Symbols and units:
+//   eps_p   equivalent plastic strain (-)           eps_rate  equivalent strain rate (1/s)
+//   T       temperature (K)                         T* = (T - T_room) / (T_melt - T_room) in [0, 1]
+//   A, B    yield stress and hardening modulus (Pa) n, C, m   exponents / rate coefficient (-)
+//   G       shear modulus (Pa)                      rate0     reference strain rate (1/s)
+//   rho, cv density (kg/m^3), specific heat (J/(kg K)), beta Taylor-Quinney factor (-)
+// Flow stress:   sig_y = (A + B eps_p^n) (1 + C ln(max(eps_rate / rate0, 1))) (1 - T*^m)
+// (the rate term is clipped at 1 below the reference rate; the thermal term is used only when
+// `thermal` is set). Radial return (J2, associative): with the trial deviator s and
+// q = sqrt(3/2 s:s), solve q - 3 G d_eps - sig_y(eps_p + d_eps) = 0 by a fixed number of Newton
+// steps (no per-lane branches: idle lanes compute and are masked), then
+//   s_new = (1 - 3 G d_eps / q) s,   eps_p += d_eps,   T += beta sig_y d_eps / (rho cv).
+// Not yet wired into the hex kernel (issue 3): these are the lane-wise building blocks.
+#pragma once
+
+#include "kernels/math.hpp"
+#include "kernels/tensor.hpp"
+
+namespace blunt {
+
+struct JohnsonCookParams {
+  double density = 0.0;      // kg/m^3
+  double shear = 0.0;        // G, Pa
+  double bulk = 0.0;         // K, Pa
+  double a = 0.0;            // Pa
+  double b = 0.0;            // Pa
+  double n = 1.0;            // -
+  double c = 0.0;            // -
+  double m = 1.0;            // -
+  double rate0 = 1.0;        // 1/s
+  double t_room = 293.0;     // K
+  double t_melt = 1e30;      // K
+  double cv = 0.0;           // J/(kg K)
+  double beta = 0.9;         // Taylor-Quinney factor
+  double eps_fail = 1e30;    // failure plastic strain (erosion), -
+  bool thermal = false;      // use the thermal softening term and adiabatic heating
+};
+
+// Hardening part A + B eps_p^n and its slope, with eps_p floored at 1e-30 so that the slope
+// B n eps_p^(n-1) stays finite for n < 1 at eps_p = 0 (the floor adds < 1 Pa to sig_y).
+template <class T>
+BLUNT_HD inline void jc_hardening(const JohnsonCookParams& p, const T& eps_p, T& sig, T& slope) {
+  using namespace blunt::math;
+  const T e = max(eps_p, T(1e-30));
+  const T en = pow(e, T(p.n));
+  sig = T(p.a) + T(p.b) * en;
+  slope = T(p.b * p.n) * en / e;
+}
+
+template <class T>
+BLUNT_HD inline T jc_rate_factor(const JohnsonCookParams& p, const T& eps_rate) {
+  using namespace blunt::math;
+  return T(1) + T(p.c) * log(max(eps_rate * T(1.0 / p.rate0), T(1)));
+}
+
+template <class T>
+BLUNT_HD inline T jc_thermal_factor(const JohnsonCookParams& p, const T& temp) {
+  using namespace blunt::math;
+  if (!p.thermal) return T(1);  // a per-material switch, not a per-lane branch
+  const T ts = min(max((temp - T(p.t_room)) * T(1.0 / (p.t_melt - p.t_room)), T(0)), T(1));
+  return T(1) - select(ts > T(0), pow(max(ts, T(1e-300)), T(p.m)), T(0));
+}
+
+template <class T>
+BLUNT_HD inline T jc_flow_stress(const JohnsonCookParams& p, const T& eps_p, const T& eps_rate,
+                                 const T& temp) {
+  T sig, slope;
+  jc_hardening(p, eps_p, sig, slope);
+  return sig * jc_rate_factor(p, eps_rate) * jc_thermal_factor(p, temp);
+}
+
+// Radial return of a trial stress (the elastic predictor R sigma R^T + dt C:D). Updates eps_p
+// and temp in place and returns the corrected stress; the pressure is left to the caller's
+// equation of state (here: unchanged, the trial pressure).
+template <class T>
+BLUNT_HD inline Sym6<T> jc_radial_return(const JohnsonCookParams& p, const Sym6<T>& sig_trial,
+                                         T& eps_p, const T& eps_rate, T& temp) {
+  using namespace blunt::math;
+  const Sym6<T> s = deviator(sig_trial);
+  const T q = sqrt(T(1.5) * ddot(s, s));
+  const T rate = jc_rate_factor(p, eps_rate);
+  const T therm = jc_thermal_factor(p, temp);
+  const T g3(3.0 * p.shear);
+  T h0, dh0;
+  jc_hardening(p, eps_p, h0, dh0);
+  const auto yielding = q > h0 * rate * therm;
+  // Newton on f(d) = q - 3 G d - sig_y(eps_p + d), which is convex and decreasing in d (the
+  // hardening is concave for n <= 1). Start from the perfectly plastic bound (q - sig_y) / 3G,
+  // right of the root: the first step lands left of it and the next ones climb monotonically.
+  // A fixed count (no per-lane branch); 6 steps reach round-off for the verification.md copper.
+  T d = max((q - h0 * rate * therm) / g3, T(0));
+  for (int it = 0; it < 6; ++it) {
+    T h, dh;
+    jc_hardening(p, eps_p + d, h, dh);
+    const T f = q - g3 * d - h * rate * therm;
+    d = max(d + f / (g3 + dh * rate * therm), T(0));
+  }
+  d = select(yielding, d, T(0));
+  T h_new, dh_new;
+  jc_hardening(p, eps_p + d, h_new, dh_new);
+  const T sig_y = h_new * rate * therm;
+  const T scale = T(1) - g3 * d / max(q, T(1e-30));  // why max: no 0/0 in idle lanes
+  const T pr = trace(sig_trial) * T(1.0 / 3.0);
+  eps_p = eps_p + d;
+  if (p.thermal) temp = temp + T(p.beta / (p.density * p.cv)) * sig_y * d;
+  return {pr + scale * s.xx, pr + scale * s.yy, pr + scale * s.zz,
+          scale * s.xy,      scale * s.yz,      scale * s.zx};
+}
+
+// 1 where the element has reached the failure strain (erosion), else 0.
+template <class T>
+BLUNT_HD inline T jc_failed(const JohnsonCookParams& p, const T& eps_p) {
+  using namespace blunt::math;
+  return select(eps_p >= T(p.eps_fail), T(1), T(0));
+}
+
+}  // namespace blunt
