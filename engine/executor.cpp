@@ -38,7 +38,8 @@ void Executor::run(int pass, std::size_t n, const std::function<void(std::size_t
   } else {
     arena_->arena.execute([&] {
       // The results do not depend on the mapping: chunks are fixed by the model.
-      while (arena_->affinity.size() <= static_cast<std::size_t>(pass)) arena_->affinity.emplace_back();
+      while (arena_->affinity.size() <= static_cast<std::size_t>(pass))
+        arena_->affinity.emplace_back();
       tbb::parallel_for(
           tbb::blocked_range<std::size_t>(0, n, 1),
           [&](const tbb::blocked_range<std::size_t>& r) {

@@ -24,8 +24,8 @@ struct PassStat {
 class Executor {
  public:
   // threads <= 1: serial loop in the calling thread; otherwise a TBB arena of that many threads,
-// each pass with its own affinity partitioner (chunk->thread mapping replayed, work stealing
-// kept).
+  // each pass with its own affinity partitioner (chunk->thread mapping replayed, work stealing
+  // kept).
   explicit Executor(int threads = 1);
   ~Executor();
   Executor(const Executor&) = delete;

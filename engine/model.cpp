@@ -9,8 +9,8 @@
 namespace blunt {
 
 void NodeStore::resize(std::size_t n) {
-  for (auto* a : {&x, &y, &z, &x0, &y0, &z0, &vx, &vy, &vz, &fx, &fy, &fz, &mass, &inv_mass, &vpx,
-                  &vpy, &vpz, &rx, &ry, &rz})
+  for (auto* a : {&x,  &y,  &z,    &x0,       &y0,  &z0,  &vx,  &vy, &vz, &fx,
+                  &fy, &fz, &mass, &inv_mass, &vpx, &vpy, &vpz, &rx, &ry, &rz})
     a->assign(n, 0.0);
   bc.assign(n, 0);
   ext_id.assign(n, 0);
@@ -61,8 +61,7 @@ int ModelBuilder::add_part(const std::string& name, const std::string& material_
   return static_cast<int>(parts_.size() - 1);
 }
 
-void ModelBuilder::add_hex(int part, const std::array<std::int32_t, 8>& conn,
-                           std::int64_t ext_id) {
+void ModelBuilder::add_hex(int part, const std::array<std::int32_t, 8>& conn, std::int64_t ext_id) {
   const auto p = static_cast<std::size_t>(part);
   hexes_[p].push_back(conn);
   hex_ids_[p].push_back(ext_id >= 0 ? ext_id : next_elem_id_);
@@ -109,7 +108,8 @@ Model ModelBuilder::build() {
         const std::int32_t n = hx[e][static_cast<std::size_t>(k)];
         if (n < 0 || static_cast<std::size_t>(n) >= nn)
           throw InputError("element " + std::to_string(g.ext_id[e]) + " of part '" + def.name +
-                           "' refers to node index " + std::to_string(n) + ", which does not exist");
+                           "' refers to node index " + std::to_string(n) +
+                           ", which does not exist");
         g.conn[static_cast<std::size_t>(k)][e] = n;
         x[k] = px_[static_cast<std::size_t>(n)];
         y[k] = py_[static_cast<std::size_t>(n)];
@@ -136,9 +136,9 @@ Model ModelBuilder::build() {
     part.num_elem = hx.size();
     part.groups.push_back(static_cast<int>(m.groups.size()));
     for (std::uint32_t b = 0; b < g.num_elem; b += Model::kHexChunk)
-      m.hex_chunks.push_back({static_cast<int>(m.groups.size()), b,
-                              std::min<std::uint32_t>(b + Model::kHexChunk,
-                                                      static_cast<std::uint32_t>(g.num_elem))});
+      m.hex_chunks.push_back(
+          {static_cast<int>(m.groups.size()), b,
+           std::min<std::uint32_t>(b + Model::kHexChunk, static_cast<std::uint32_t>(g.num_elem))});
     m.groups.push_back(std::move(g));
     m.registry.parts.push_back(std::move(part));
   }
@@ -152,7 +152,8 @@ Model ModelBuilder::build() {
   m.corner_ptr.assign(nn + 1, 0);
   for (const auto& g : m.groups)
     for (std::size_t k = 0; k < 8; ++k)
-      for (std::size_t e = 0; e < g.num_elem; ++e) ++m.corner_ptr[static_cast<std::size_t>(g.conn[k][e]) + 1];
+      for (std::size_t e = 0; e < g.num_elem; ++e)
+        ++m.corner_ptr[static_cast<std::size_t>(g.conn[k][e]) + 1];
   for (std::size_t i = 0; i < nn; ++i) m.corner_ptr[i + 1] += m.corner_ptr[i];
   m.corner_index.assign(static_cast<std::size_t>(m.corner_ptr[nn]), 0);
   std::vector<std::int32_t> fill(m.corner_ptr.begin(), m.corner_ptr.end() - 1);

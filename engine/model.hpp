@@ -4,7 +4,8 @@
 // Layout (design.md Sec. 3): one aligned array per scalar component. A hex group holds the
 // elements of one part (one material, one formulation, one hourglass setting); its arrays are
 // padded to a multiple of 8 elements so that every SIMD lane load is aligned. Corner forces live
-// in three global arrays; corner k of element e of group g is at g.corner_offset + k * g.num_pad + e.
+// in three global arrays; corner k of element e of group g is at g.corner_offset + k * g.num_pad +
+// e.
 #pragma once
 
 #include <array>
@@ -46,7 +47,7 @@ struct HexGroup {
   MaterialParams material;
   HexControl control;  // bulk viscosity and hourglass settings (dt is set per cycle)
   std::size_t num_elem = 0;
-  std::size_t num_pad = 0;     // num_elem rounded up to kPad
+  std::size_t num_pad = 0;  // num_elem rounded up to kPad
   std::size_t corner_offset = 0;
   std::array<AlignedVector<std::int32_t>, 8> conn;  // node index of corner k
   std::array<AlignedVector<double>, 6> sig;         // Cauchy stress xx yy zz xy yz zx, Pa
@@ -62,8 +63,8 @@ struct HexGroup {
 struct Part {
   std::int64_t id = 0;
   std::string name;
-  std::string material;     // material name as given in the scene
-  std::vector<int> groups;  // indices into Model::groups
+  std::string material;             // material name as given in the scene
+  std::vector<int> groups;          // indices into Model::groups
   std::vector<std::int32_t> nodes;  // sorted, unique
   std::size_t num_elem = 0;
   double mass = 0.0;  // kg
@@ -121,7 +122,7 @@ struct Model {
   std::vector<HexChunk> hex_chunks;
   std::size_t num_node_chunks = 0;
 
-  static constexpr std::uint32_t kHexChunk = 128;    // elements per task
+  static constexpr std::uint32_t kHexChunk = 128;   // elements per task
   static constexpr std::uint32_t kNodeChunk = 512;  // nodes per task
 
   std::size_t num_elements() const;

@@ -14,8 +14,8 @@ namespace {
 // the stiffness hourglass form, whose 12 state arrays are only read and written then (why: they
 // are a third of the element state traffic and stay zero in the viscous form).
 template <class T, bool kStiff, class Mat>
-inline void hex_lanes(Model& m, HexGroup& g, const Mat& mat, const HexControl& ctl,
-                      std::size_t e, T& dt_out, T& vol_out) {
+inline void hex_lanes(Model& m, HexGroup& g, const Mat& mat, const HexControl& ctl, std::size_t e,
+                      T& dt_out, T& vol_out) {
   using simd::gather_as;
   using simd::load_as;
   const NodeStore& n = m.nodes;
@@ -189,8 +189,9 @@ void node_integrate_chunk(Model& m, std::size_t chunk, double dt_prev, double dt
       n.ry[i] = rf[1];
       n.rz[i] = rf[2];
     }
-    ke += 0.25 * mass * (v0[0] * v0[0] + v0[1] * v0[1] + v0[2] * v0[2] + v1[0] * v1[0] +
-                         v1[1] * v1[1] + v1[2] * v1[2]);
+    ke += 0.25 * mass *
+          (v0[0] * v0[0] + v0[1] * v0[1] + v0[2] * v0[2] + v1[0] * v1[0] + v1[1] * v1[1] +
+           v1[2] * v1[2]);
     n.vx[i] = v1[0];
     n.vy[i] = v1[1];
     n.vz[i] = v1[2];

@@ -71,7 +71,8 @@ void Solver::apply_velocity_targets(double t) {
   const auto t0 = std::chrono::steady_clock::now();
   for (const VelocityBC& bc : model_.velocity_bcs)
     if (bc.ramp_time > 0.0) write_targets(model_, bc, ramp_factor(bc, t));
-  exec_.add_time(pass_bc_, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  exec_.add_time(pass_bc_,
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
 }
 
 void Solver::step() {
@@ -105,9 +106,11 @@ void Solver::step() {
     }
   }
   dt_stable_ = opt_.dt_safety * dt_min;
-  dt_part_ = dt_chunk >= 0
-                 ? model_.groups[static_cast<std::size_t>(model_.hex_chunks[static_cast<std::size_t>(dt_chunk)].group)].part
-                 : -1;
+  dt_part_ = dt_chunk >= 0 ? model_
+                                 .groups[static_cast<std::size_t>(
+                                     model_.hex_chunks[static_cast<std::size_t>(dt_chunk)].group)]
+                                 .part
+                           : -1;
   // 3. next step
   double dt = opt_.dt_fixed > 0.0 ? opt_.dt_fixed : dt_stable_;
   if (!(dt > 0.0) || !std::isfinite(dt)) {

@@ -22,9 +22,9 @@
 namespace blunt {
 
 struct SolverOptions {
-  double t_end = 0.0;       // s
-  double dt_safety = 0.9;   // fraction of the element stability limit
-  double dt_fixed = 0.0;    // s; > 0 replaces the automatic step
+  double t_end = 0.0;           // s
+  double dt_safety = 0.9;       // fraction of the element stability limit
+  double dt_fixed = 0.0;        // s; > 0 replaces the automatic step
   std::int64_t max_cycles = 0;  // 0: no limit
 };
 
@@ -47,8 +47,8 @@ class Solver {
 
   double time() const { return t_; }
   std::int64_t cycle() const { return cycle_; }
-  double dt() const { return dt_next_; }       // dt_{n+1/2}, s
-  double dt_prev() const { return dt_prev_; }  // dt_{n-1/2}, s
+  double dt() const { return dt_next_; }           // dt_{n+1/2}, s
+  double dt_prev() const { return dt_prev_; }      // dt_{n-1/2}, s
   double dt_stable() const { return dt_stable_; }  // safety * min element estimate, s
   int dt_limiting_part() const { return dt_part_; }
   const Model& model() const { return model_; }

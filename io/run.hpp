@@ -19,7 +19,7 @@ struct RunConfig {
 
 struct RunResult {
   HistoryRecorder histories;
-  std::int64_t cycles = 0;     // cycles completed
+  std::int64_t cycles = 0;  // cycles completed
   double wall_seconds = 0.0;
   std::vector<PassStat> passes;
   EnergyBalance final_energy;

@@ -48,12 +48,15 @@ class Tab {
     return path_.empty() ? std::string(k) : path_ + "." + std::string(k);
   }
 
-  [[noreturn]] void fail_at(const toml::node* n, std::string_view key, const std::string& msg) const {
+  [[noreturn]] void fail_at(const toml::node* n, std::string_view key,
+                            const std::string& msg) const {
     const toml::source_region& r = n ? n->source() : t_.source();
     std::ostringstream s;
     s << ctx_.file << ":" << r.begin.line << ":" << r.begin.column << ": error: ";
-    if (!key.empty()) s << key_path(key) << ": ";
-    else if (!path_.empty()) s << path_ << ": ";
+    if (!key.empty())
+      s << key_path(key) << ": ";
+    else if (!path_.empty())
+      s << path_ << ": ";
     s << msg;
     throw InputError(s.str());
   }
@@ -127,8 +130,9 @@ class Tab {
       fail_at(&n, key, s.str());
     }
     if (!n.is_string())
-      fail_at(&n, key, "expected " + kind_name(d) + " (a string such as \"10 " +
-                           units::si_name(d) + "\"), got " + type_name(n));
+      fail_at(&n, key,
+              "expected " + kind_name(d) + " (a string such as \"10 " + units::si_name(d) +
+                  "\"), got " + type_name(n));
     const std::string text(*n.value<std::string>());
     units::Quantity q;
     std::string err;
@@ -137,13 +141,15 @@ class Tab {
       // a bare number in a string: same rule as a bare number
       double scale;
       if (q.value == 0.0) return 0.0;
-      if (!ctx_.system.empty() && units::system_scale(ctx_.system, d, scale)) return q.value * scale;
-      fail_at(&n, key, "'" + text + "' needs a unit (" + kind_name(d) + ", e.g. " +
-                           units::si_name(d) + ")");
+      if (!ctx_.system.empty() && units::system_scale(ctx_.system, d, scale))
+        return q.value * scale;
+      fail_at(&n, key,
+              "'" + text + "' needs a unit (" + kind_name(d) + ", e.g. " + units::si_name(d) + ")");
     }
     if (!(q.dim == d))
-      fail_at(&n, key, "'" + text + "' is " + kind_name(q.dim) + " (" + units::si_name(q.dim) +
-                           ") but " + kind_name(d) + " (" + units::si_name(d) + ") is expected");
+      fail_at(&n, key,
+              "'" + text + "' is " + kind_name(q.dim) + " (" + units::si_name(q.dim) + ") but " +
+                  kind_name(d) + " (" + units::si_name(d) + ") is expected");
     return q.value;
   }
 
@@ -160,7 +166,8 @@ class Tab {
     if (!n) return def;
     std::array<double, 3> v{};
     if (const toml::array* a = n->as_array()) {
-      if (a->size() != 3) fail_at(n, key, "expected 3 components, got " + std::to_string(a->size()));
+      if (a->size() != 3)
+        fail_at(n, key, "expected 3 components, got " + std::to_string(a->size()));
       for (std::size_t i = 0; i < 3; ++i) v[i] = quantity_of(*a->get(i), key, d);
       return v;
     }
@@ -184,8 +191,9 @@ class Tab {
           continue;
         }
         if (!(q.dim == d) && !(q.dim == units::kDimensionless && c[i] == 0.0))
-          fail_at(n, key, "is " + kind_name(q.dim) + " (" + units::si_name(q.dim) + ") but " +
-                              kind_name(d) + " (" + units::si_name(d) + ") is expected");
+          fail_at(n, key,
+                  "is " + kind_name(q.dim) + " (" + units::si_name(q.dim) + ") but " +
+                      kind_name(d) + " (" + units::si_name(d) + ") is expected");
         v[i] = q.value;
       }
       return v;
@@ -218,13 +226,20 @@ class Tab {
 
   static std::string type_name(const toml::node& n) {
     switch (n.type()) {
-      case toml::node_type::string: return "a string";
-      case toml::node_type::integer: return "an integer";
-      case toml::node_type::floating_point: return "a number";
-      case toml::node_type::boolean: return "a boolean";
-      case toml::node_type::array: return "an array";
-      case toml::node_type::table: return "a table";
-      default: return "a date/time";
+      case toml::node_type::string:
+        return "a string";
+      case toml::node_type::integer:
+        return "an integer";
+      case toml::node_type::floating_point:
+        return "a number";
+      case toml::node_type::boolean:
+        return "a boolean";
+      case toml::node_type::array:
+        return "an array";
+      case toml::node_type::table:
+        return "a table";
+      default:
+        return "a date/time";
     }
   }
 
@@ -333,10 +348,14 @@ std::uint8_t read_dofs(Tab& t) {
   const std::string s = t.str("dofs", "xyz");
   std::uint8_t m = 0;
   for (char c : s) {
-    if (c == 'x') m |= kDofX;
-    else if (c == 'y') m |= kDofY;
-    else if (c == 'z') m |= kDofZ;
-    else t.fail("dofs", "'" + s + "' must be made of x, y and z");
+    if (c == 'x')
+      m |= kDofX;
+    else if (c == 'y')
+      m |= kDofY;
+    else if (c == 'z')
+      m |= kDofZ;
+    else
+      t.fail("dofs", "'" + s + "' must be made of x, y and z");
   }
   if (m == 0) t.fail("dofs", "no direction given");
   return m;
@@ -394,7 +413,8 @@ SceneSpec read_table(const toml::table& root, const std::string& file, const std
     ctx.system = s.str("units", "");
     double scale;
     if (!ctx.system.empty() && !units::system_scale(ctx.system, units::kLength, scale))
-      s.fail("units", "unknown unit system '" + ctx.system + "' (use SI, mm-ms-kg, mm-s-t or mm-ms-g)");
+      s.fail("units",
+             "unknown unit system '" + ctx.system + "' (use SI, mm-ms-kg, mm-s-t or mm-ms-g)");
     s.finish();
   }
   {
@@ -453,10 +473,14 @@ SceneSpec read_table(const toml::table& root, const std::string& file, const std
         const std::string form = h.str("form", "viscous");
         const double c = h.number("coefficient", 0.1);
         if (c < 0.0 || c > 0.5) h.fail("coefficient", "must be in [0, 0.5]");
-        if (form == "viscous") p.hourglass = {c, 0.0};
-        else if (form == "stiffness") p.hourglass = {0.0, c};
-        else if (form == "none") p.hourglass = {0.0, 0.0};
-        else h.fail("form", "unknown hourglass form '" + form + "' (viscous, stiffness, none)");
+        if (form == "viscous")
+          p.hourglass = {c, 0.0};
+        else if (form == "stiffness")
+          p.hourglass = {0.0, c};
+        else if (form == "none")
+          p.hourglass = {0.0, 0.0};
+        else
+          h.fail("form", "unknown hourglass form '" + form + "' (viscous, stiffness, none)");
         h.finish();
       }
       if (t.has("bulk_viscosity")) {
@@ -479,7 +503,8 @@ SceneSpec read_table(const toml::table& root, const std::string& file, const std
         if (!a || a->size() != 3) b.fail("divisions", "expected 3 integers");
         for (std::size_t i = 0; i < 3; ++i) {
           const toml::node* x = a->get(i);
-          if (!x->is_integer() || *x->value<std::int64_t>() < 1 || *x->value<std::int64_t>() > 100000)
+          if (!x->is_integer() || *x->value<std::int64_t>() < 1 ||
+              *x->value<std::int64_t>() > 100000)
             b.fail_at(x, "divisions", "expected positive integers");
           bs.divisions[i] = static_cast<int>(*x->value<std::int64_t>());
           if (!(bs.size[i] > 0.0)) b.fail("size", "must be positive in every direction");
@@ -507,7 +532,8 @@ SceneSpec read_table(const toml::table& root, const std::string& file, const std
               !r->get(2)->is_number() || !r->get(3)->is_number())
             m.fail_at(&row, "nodes", "expected [id, x, y, z] with an integer id");
           ms.node_ids.push_back(*r->get(0)->value<std::int64_t>());
-          ms.nodes.push_back({*r->get(1)->value<double>() * scale, *r->get(2)->value<double>() * scale,
+          ms.nodes.push_back({*r->get(1)->value<double>() * scale,
+                              *r->get(2)->value<double>() * scale,
                               *r->get(3)->value<double>() * scale});
         }
         const toml::array* hexes = m.require("hexes").as_array();
@@ -570,7 +596,8 @@ SceneSpec read_table(const toml::table& root, const std::string& file, const std
         s.select = NodeSetSpec::Select::All;
       }
       if (n_sel != 1)
-        t.fail_at(nullptr, "", "node set '" + name + "' needs exactly one of face, box, nodes, all = true");
+        t.fail_at(nullptr, "",
+                  "node set '" + name + "' needs exactly one of face, box, nodes, all = true");
       t.finish();
       spec.node_sets.push_back(std::move(s));
     }
@@ -620,9 +647,12 @@ SceneSpec read_table(const toml::table& root, const std::string& file, const std
     b.loc = t.loc();
     b.node_set = node_set_ref(t, "node_set", spec, true);
     const std::string type = t.str("type", "", true);
-    if (type == "fixed") b.fixed = true;
-    else if (type == "velocity") b.fixed = false;
-    else t.fail("type", "unknown boundary type '" + type + "' (fixed, velocity)");
+    if (type == "fixed")
+      b.fixed = true;
+    else if (type == "velocity")
+      b.fixed = false;
+    else
+      t.fail("type", "unknown boundary type '" + type + "' (fixed, velocity)");
     b.dofs = read_dofs(t);
     if (!b.fixed) {
       if (!t.has("velocity") && !t.has("gradient"))
@@ -637,16 +667,22 @@ SceneSpec read_table(const toml::table& root, const std::string& file, const std
     HistorySpec h;
     h.loc = t.loc();
     const std::string q = t.str("quantity", "", true);
-    if (q == "displacement") h.kind = ProbeKind::Displacement;
-    else if (q == "velocity") h.kind = ProbeKind::Velocity;
-    else if (q == "reaction") h.kind = ProbeKind::Reaction;
-    else if (q == "stress") h.kind = ProbeKind::Stress;
-    else t.fail("quantity", "unknown quantity '" + q + "' (displacement, velocity, reaction, stress)");
+    if (q == "displacement")
+      h.kind = ProbeKind::Displacement;
+    else if (q == "velocity")
+      h.kind = ProbeKind::Velocity;
+    else if (q == "reaction")
+      h.kind = ProbeKind::Reaction;
+    else if (q == "stress")
+      h.kind = ProbeKind::Stress;
+    else
+      t.fail("quantity", "unknown quantity '" + q + "' (displacement, velocity, reaction, stress)");
     if (h.kind == ProbeKind::Stress) {
       const std::string es = t.str("element_set", "", true);
       h.set = index_of(spec.element_sets, es);
       if (h.set < 0)
-        t.fail("element_set", "unknown element set '" + es + "' (" + names_of(spec.element_sets) + ")");
+        t.fail("element_set",
+               "unknown element set '" + es + "' (" + names_of(spec.element_sets) + ")");
     } else {
       h.set = node_set_ref(t, "node_set", spec, true);
     }

@@ -20,19 +20,25 @@ struct UnitDef {
 
 // Symbols accepted in scene files, with their SI value.
 constexpr std::array<UnitDef, 38> kUnits{{
-    {"m", 1.0, kLength},          {"mm", 1e-3, kLength},        {"cm", 1e-2, kLength},
-    {"um", 1e-6, kLength},        {"µm", 1e-6, kLength},        {"km", 1e3, kLength},
-    {"kg", 1.0, kMass},           {"g", 1e-3, kMass},           {"mg", 1e-6, kMass},
-    {"t", 1e3, kMass},            {"s", 1.0, kTime},            {"ms", 1e-3, kTime},
-    {"us", 1e-6, kTime},          {"µs", 1e-6, kTime},          {"ns", 1e-9, kTime},
-    {"min", 60.0, kTime},         {"h", 3600.0, kTime},         {"N", 1.0, kForce},
-    {"kN", 1e3, kForce},          {"MN", 1e6, kForce},          {"mN", 1e-3, kForce},
-    {"Pa", 1.0, kPressure},       {"kPa", 1e3, kPressure},      {"MPa", 1e6, kPressure},
-    {"GPa", 1e9, kPressure},      {"bar", 1e5, kPressure},      {"J", 1.0, kEnergy},
-    {"kJ", 1e3, kEnergy},         {"mJ", 1e-3, kEnergy},        {"W", 1.0, Dim{2, 1, -3}},
-    {"Hz", 1.0, kRate},           {"kHz", 1e3, kRate},          {"L", 1e-3, Dim{3, 0, 0}},
-    {"rad", 1.0, kDimensionless}, {"1", 1.0, kDimensionless},   {"-", 1.0, kDimensionless},
-    {"%", 1e-2, kDimensionless},  {"kph", 1.0 / 3.6, kVelocity},
+    {"m", 1.0, kLength},         {"mm", 1e-3, kLength},
+    {"cm", 1e-2, kLength},       {"um", 1e-6, kLength},
+    {"µm", 1e-6, kLength},       {"km", 1e3, kLength},
+    {"kg", 1.0, kMass},          {"g", 1e-3, kMass},
+    {"mg", 1e-6, kMass},         {"t", 1e3, kMass},
+    {"s", 1.0, kTime},           {"ms", 1e-3, kTime},
+    {"us", 1e-6, kTime},         {"µs", 1e-6, kTime},
+    {"ns", 1e-9, kTime},         {"min", 60.0, kTime},
+    {"h", 3600.0, kTime},        {"N", 1.0, kForce},
+    {"kN", 1e3, kForce},         {"MN", 1e6, kForce},
+    {"mN", 1e-3, kForce},        {"Pa", 1.0, kPressure},
+    {"kPa", 1e3, kPressure},     {"MPa", 1e6, kPressure},
+    {"GPa", 1e9, kPressure},     {"bar", 1e5, kPressure},
+    {"J", 1.0, kEnergy},         {"kJ", 1e3, kEnergy},
+    {"mJ", 1e-3, kEnergy},       {"W", 1.0, Dim{2, 1, -3}},
+    {"Hz", 1.0, kRate},          {"kHz", 1e3, kRate},
+    {"L", 1e-3, Dim{3, 0, 0}},   {"rad", 1.0, kDimensionless},
+    {"1", 1.0, kDimensionless},  {"-", 1.0, kDimensionless},
+    {"%", 1e-2, kDimensionless}, {"kph", 1.0 / 3.6, kVelocity},
 }};
 
 const UnitDef* find_unit(std::string_view s) {

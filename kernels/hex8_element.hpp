@@ -34,10 +34,10 @@ struct HexControl {
 
 template <class T>
 struct HexState {
-  Sym6<T> sig;      // Cauchy stress, Pa
-  Vec3<T> hgs[4];   // stiffness-form hourglass forces, N
-  T e_int;          // internal energy, J
-  T e_hg;           // hourglass energy, J
+  Sym6<T> sig;     // Cauchy stress, Pa
+  Vec3<T> hgs[4];  // stiffness-form hourglass forces, N
+  T e_int;         // internal energy, J
+  T e_hg;          // hourglass energy, J
 };
 
 template <class T>
@@ -48,9 +48,10 @@ struct HexOutput {
 };
 
 template <class T, class MatParams>
-BLUNT_HD BLUNT_FORCE_INLINE void hex8_update(const T* x, const T* y, const T* z, const T* vx, const T* vy,
-                                 const T* vz, const T& mass, const MatParams& mat,
-                                 const HexControl& ctl, HexState<T>& st, HexOutput<T>& out) {
+BLUNT_HD BLUNT_FORCE_INLINE void hex8_update(const T* x, const T* y, const T* z, const T* vx,
+                                             const T* vy, const T* vz, const T& mass,
+                                             const MatParams& mat, const HexControl& ctl,
+                                             HexState<T>& st, HexOutput<T>& out) {
   using namespace blunt::math;
   HexGeometry<T> g;
   hex_geometry(x, y, z, g);

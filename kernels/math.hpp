@@ -1,10 +1,10 @@
 // kernels/math.hpp -- scalar overloads of the lane-wise math the kernels call unqualified.
 //
 // A kernel templated on T calls `select(mask, a, b)`, `sqrt(x)`, `min(a, b)`, `max(a, b)` and
-// `abs(x)` and `fma(a, b, c)` unqualified after `using namespace blunt::math;`. For T = double these overloads are
-// found; for T = xsimd::batch<double> argument-dependent lookup finds xsimd's. The scalar min/max
-// follow the x86 SIMD convention (the second operand is returned when the comparison is false,
-// e.g. for NaN), so a scalar lane and a SIMD lane give identical bits.
+// `abs(x)` and `fma(a, b, c)` unqualified after `using namespace blunt::math;`. For T = double
+// these overloads are found; for T = xsimd::batch<double> argument-dependent lookup finds xsimd's.
+// The scalar min/max follow the x86 SIMD convention (the second operand is returned when the
+// comparison is false, e.g. for NaN), so a scalar lane and a SIMD lane give identical bits.
 #pragma once
 
 #include <math.h>

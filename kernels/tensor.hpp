@@ -104,7 +104,11 @@ BLUNT_HD inline Vec3<T> mul(const Mat3<T>& m, const Vec3<T>& v) {
 template <class T>
 BLUNT_HD inline Sym6<T> sym(const Mat3<T>& m) {
   const T h(0.5);
-  return {m.a[0][0], m.a[1][1], m.a[2][2], h * (m.a[0][1] + m.a[1][0]), h * (m.a[1][2] + m.a[2][1]),
+  return {m.a[0][0],
+          m.a[1][1],
+          m.a[2][2],
+          h * (m.a[0][1] + m.a[1][0]),
+          h * (m.a[1][2] + m.a[2][1]),
           h * (m.a[2][0] + m.a[0][2])};
 }
 // Axial vector w of the skew part W = (m - m^T)/2, such that W u = w x u.

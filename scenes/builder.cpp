@@ -146,8 +146,10 @@ ElementSet select_elements(const Model& m, const ElementSetSpec& s) {
 void field_at(const VelocityField& f, double x, double y, double z, double v[3]) {
   const double d[3] = {x - f.origin[0], y - f.origin[1], z - f.origin[2]};
   for (int i = 0; i < 3; ++i)
-    v[i] = f.velocity[static_cast<std::size_t>(i)] + f.gradient[static_cast<std::size_t>(i)][0] * d[0] +
-           f.gradient[static_cast<std::size_t>(i)][1] * d[1] + f.gradient[static_cast<std::size_t>(i)][2] * d[2];
+    v[i] = f.velocity[static_cast<std::size_t>(i)] +
+           f.gradient[static_cast<std::size_t>(i)][0] * d[0] +
+           f.gradient[static_cast<std::size_t>(i)][1] * d[1] +
+           f.gradient[static_cast<std::size_t>(i)][2] * d[2];
 }
 
 }  // namespace
@@ -197,7 +199,8 @@ BuiltScene build_scene(const SceneSpec& spec) {
     throw InputError(spec.file + ": " + what);
   }
   Model& m = out.model;
-  for (const NodeSetSpec& s : spec.node_sets) m.registry.node_sets.push_back(select_nodes(m, s, id_map));
+  for (const NodeSetSpec& s : spec.node_sets)
+    m.registry.node_sets.push_back(select_nodes(m, s, id_map));
   for (const ElementSetSpec& s : spec.element_sets)
     m.registry.element_sets.push_back(select_elements(m, s));
 
@@ -238,7 +241,8 @@ BuiltScene build_scene(const SceneSpec& spec) {
   out.options.dt_safety = spec.dt_safety;
   out.options.dt_fixed = spec.dt_fixed;
   out.options.max_cycles = spec.max_cycles;
-  out.history_interval = spec.history_interval > 0.0 ? spec.history_interval : spec.end_time / 1000.0;
+  out.history_interval =
+      spec.history_interval > 0.0 ? spec.history_interval : spec.end_time / 1000.0;
   for (const HistorySpec& h : spec.histories) {
     HistoryProbe p;
     p.kind = h.kind;

@@ -18,7 +18,7 @@ namespace blunt {
 struct SourceLoc {
   std::string file;
   int line = 0;
-  std::string key;  // dotted key path, e.g. "parts.bar.material"
+  std::string key;          // dotted key path, e.g. "parts.bar.material"
   std::string str() const;  // "file:line: key"
 };
 
@@ -63,8 +63,8 @@ struct NodeSetSpec {
   std::string name;
   std::vector<int> parts;  // empty: every part
   Select select = Select::All;
-  int face_axis = 0;       // 0..2
-  bool face_max = false;   // "x+" (true) or "x-" (false)
+  int face_axis = 0;      // 0..2
+  bool face_max = false;  // "x+" (true) or "x-" (false)
   BoxSpec box;
   std::vector<std::int64_t> ids;
   double tolerance = 0.0;  // m; 0: 1e-6 of the part's size
@@ -80,13 +80,13 @@ struct ElementSetSpec {
 
 // v(x) = velocity + gradient (x - origin)
 struct VelocityField {
-  std::array<double, 3> velocity{};                    // m/s
-  std::array<std::array<double, 3>, 3> gradient{};     // 1/s
-  std::array<double, 3> origin{};                      // m
+  std::array<double, 3> velocity{};                 // m/s
+  std::array<std::array<double, 3>, 3> gradient{};  // 1/s
+  std::array<double, 3> origin{};                   // m
 };
 
 struct InitialVelocitySpec {
-  int part = -1;      // one of part / node_set
+  int part = -1;  // one of part / node_set
   int node_set = -1;
   VelocityField field;
   SourceLoc loc;
@@ -119,9 +119,9 @@ struct SceneSpec {
   std::vector<InitialVelocitySpec> initial_velocities;
   std::vector<BoundarySpec> boundaries;
   std::vector<HistorySpec> histories;
-  double end_time = 0.0;        // s
+  double end_time = 0.0;  // s
   double dt_safety = 0.9;
-  double dt_fixed = 0.0;        // s
+  double dt_fixed = 0.0;  // s
   std::int64_t max_cycles = 0;
   double history_interval = 0.0;  // s; 0: end_time / 1000
 };

@@ -2,8 +2,8 @@
 // to a fresh temporary directory and checks exit codes, messages and what it leaves on disk.
 #include <gtest/gtest.h>
 
-#include "test_util.hpp"
 #include <sys/wait.h>
+#include "test_util.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -19,8 +19,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using blunt::test::line_of;
-using blunt::test::with;
 using blunt::test::read_file;
+using blunt::test::with;
 
 const std::string kValidScene = R"([scene]
 title = "cli test block"
@@ -106,8 +106,8 @@ class Cli : public ::testing::Test {
   // Runs `blunt ARGS` in the temporary directory.
   Result blunt(const std::string& args) const {
     const fs::path log = dir_ / "blunt_output.txt";
-    const std::string cmd =
-        "cd '" + dir_.string() + "' && '" + BLUNT_EXE + "' " + args + " > '" + log.string() + "' 2>&1";
+    const std::string cmd = "cd '" + dir_.string() + "' && '" + BLUNT_EXE + "' " + args + " > '" +
+                            log.string() + "' 2>&1";
     const int status = std::system(cmd.c_str());
     Result r;
     r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -146,12 +146,15 @@ class Cli : public ::testing::Test {
 };
 
 TEST_F(Cli, UnknownKeyExits2AndWritesNothing) {
-  const std::string text = with(kValidScene, "poisson_ratio = 0.3", "poisson_ratio = 0.3\ncolor = \"grey\"");
-  expect_bad_scene("bad.toml", text, line_of(text, "color"), "materials.steel.color", "unknown key");
+  const std::string text =
+      with(kValidScene, "poisson_ratio = 0.3", "poisson_ratio = 0.3\ncolor = \"grey\"");
+  expect_bad_scene("bad.toml", text, line_of(text, "color"), "materials.steel.color",
+                   "unknown key");
 }
 
 TEST_F(Cli, MissingUnitExits2AndWritesNothing) {
-  const std::string text = with(kValidScene, "young_modulus = \"210 GPa\"", "young_modulus = 210e9");
+  const std::string text =
+      with(kValidScene, "young_modulus = \"210 GPa\"", "young_modulus = 210e9");
   expect_bad_scene("bad.toml", text, line_of(text, "210e9"), "materials.steel.young_modulus",
                    "needs a unit");
 }
@@ -284,10 +287,12 @@ TEST_F(Cli, RunValidScene) {
 // A run that inverts an element (a face driven through the block far faster than the wave
 // speed) exits 3, names the element, part, cycle and time, and keeps the histories so far.
 TEST_F(Cli, InvertedElementDuringRunExits3) {
-  std::string text = with(kValidScene, "velocity = [\"-10 m/s\", 0, 0]", "velocity = [\"0 m/s\", 0, 0]");
+  std::string text =
+      with(kValidScene, "velocity = [\"-10 m/s\", 0, 0]", "velocity = [\"0 m/s\", 0, 0]");
   text = with(text, "end_time = \"5 us\"", "end_time = \"200 us\"");
-  text += "\n[[boundary]]\nnode_set = \"right\"\ntype = \"velocity\"\ndofs = \"x\"\n"
-          "velocity = [\"-20000 m/s\", 0, 0]\n";
+  text +=
+      "\n[[boundary]]\nnode_set = \"right\"\ntype = \"velocity\"\ndofs = \"x\"\n"
+      "velocity = [\"-20000 m/s\", 0, 0]\n";
   write_scene("crush.toml", text);
   const fs::path out = dir_ / "result";
   const Result r = blunt("run crush.toml --out '" + out.string() + "' -q");

@@ -139,7 +139,8 @@ TEST(Hex8, HourglassVectorsOrthogonalToRigidAndLinear) {
     hex_unmodes(unit, gam);
     double gamma[8];
     for (int a = 0; a < 8; ++a)
-      gamma[a] = gam[a] - (g.e[alpha].x * bx[a] + g.e[alpha].y * by[a] + g.e[alpha].z * bz[a]) / g.volume;
+      gamma[a] =
+          gam[a] - (g.e[alpha].x * bx[a] + g.e[alpha].y * by[a] + g.e[alpha].z * bz[a]) / g.volume;
     double s1 = 0, sx = 0, sy = 0, sz = 0;
     for (int a = 0; a < 8; ++a) {
       s1 += gamma[a];
@@ -265,7 +266,8 @@ TEST(Hex8, ForcePowerMatchesStressPower) {
   double power = 0.0;
   for (int a = 0; a < 8; ++a) power += out.fx[a] * vx[a] + out.fy[a] * vy[a] + out.fz[a] * vz[a];
   const Sym6<double> d{0.0, 0.0, 0.03, 0.025, 0.0, 0.01};  // sym of the field above
-  EXPECT_NEAR(power, -g.volume * ddot(st.sig, d), 1e-9 * std::abs(g.volume * ddot(st.sig, d)) + 1e-9);
+  EXPECT_NEAR(power, -g.volume * ddot(st.sig, d),
+              1e-9 * std::abs(g.volume * ddot(st.sig, d)) + 1e-9);
 }
 
 // Objectivity: under a pure spin the Hughes-Winget update is exactly orthogonal, so stress

@@ -69,8 +69,8 @@ TEST(JohnsonCook, RadialReturnLandsOnYieldSurface) {
   int plastic = 0, elastic = 0;
   for (int i = 0; i < 200; ++i) {
     const double amp = 400e6 * std::abs(u(rng)) + 1e6;
-    Sym6<double> trial{amp * u(rng), amp * u(rng), amp * u(rng), amp * u(rng) * 0.5,
-                       amp * u(rng) * 0.5, amp * u(rng) * 0.5};
+    Sym6<double> trial{amp * u(rng),       amp * u(rng),       amp * u(rng),
+                       amp * u(rng) * 0.5, amp * u(rng) * 0.5, amp * u(rng) * 0.5};
     double eps_p = 0.3 * std::abs(u(rng));
     double temp = 293.0 + 200.0 * std::abs(u(rng));
     const double rate = std::pow(10.0, 4.0 * std::abs(u(rng)));

@@ -14,7 +14,8 @@ namespace fs = std::filesystem;
 std::vector<std::string> offending_includes(const std::string& dir, const std::regex& bad) {
   std::vector<std::string> out;
   const std::regex include(R"(^\s*#\s*include\s*[<"]([^>"]+)[>"])");
-  for (const auto& f : fs::recursive_directory_iterator(std::string(BLUNT_SOURCE_DIR) + "/" + dir)) {
+  for (const auto& f :
+       fs::recursive_directory_iterator(std::string(BLUNT_SOURCE_DIR) + "/" + dir)) {
     if (!f.is_regular_file()) continue;
     std::ifstream in(f.path());
     std::string line;

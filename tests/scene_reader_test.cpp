@@ -8,17 +8,17 @@
 #include <string>
 
 #include "engine/error.hpp"
-#include "test_util.hpp"
 #include "engine/model.hpp"
 #include "io/scene_reader.hpp"
 #include "scenes/scene_spec.hpp"
+#include "test_util.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 using blunt::test::line_of;
-using blunt::test::with;
 using blunt::test::read_file;
+using blunt::test::with;
 
 // A small valid scene with units on every quantity.
 const std::string kScene = R"(# minimal scene
@@ -206,10 +206,10 @@ block = { size = [100, 20, "2 cm"], divisions = [10, 2, 2] }
 )";
   const blunt::SceneSpec s = blunt::read_scene_string(text, "mm.toml");
   EXPECT_NEAR(s.end_time, 5e-6, 1e-18);
-  EXPECT_NEAR(s.materials[0].density, 7850.0, 1e-9);   // kg/mm^3 -> kg/m^3
-  EXPECT_NEAR(s.materials[0].young, 210e9, 1e-3);      // GPa -> Pa
-  EXPECT_NEAR(s.parts[0].block->size[0], 0.1, 1e-15);  // mm -> m
-  EXPECT_NEAR(s.parts[0].block->size[2], 0.02, 1e-15); // a unit still wins
+  EXPECT_NEAR(s.materials[0].density, 7850.0, 1e-9);    // kg/mm^3 -> kg/m^3
+  EXPECT_NEAR(s.materials[0].young, 210e9, 1e-3);       // GPa -> Pa
+  EXPECT_NEAR(s.parts[0].block->size[0], 0.1, 1e-15);   // mm -> m
+  EXPECT_NEAR(s.parts[0].block->size[2], 0.02, 1e-15);  // a unit still wins
 }
 
 const std::string kMeshScene = R"(
@@ -328,8 +328,7 @@ TEST(SceneReaderErrors, WrongType) {
 
 TEST(SceneReaderErrors, WrongTypeInteger) {
   const std::string text = with(kScene, "divisions = [10, 2, 2]", "divisions = [10, 2.5, 2]");
-  expect_error(error_of(text), line_of(text, "divisions"), "parts.bar.block.divisions",
-               "integer");
+  expect_error(error_of(text), line_of(text, "divisions"), "parts.bar.block.divisions", "integer");
 }
 
 TEST(SceneReaderErrors, MissingUnit) {
@@ -415,8 +414,7 @@ TEST(SceneReaderErrors, NeitherBlockNorMesh) {
 
 TEST(SceneReaderErrors, ZeroDivisions) {
   const std::string text = with(kScene, "divisions = [10, 2, 2]", "divisions = [10, 0, 2]");
-  expect_error(error_of(text), line_of(text, "divisions"), "parts.bar.block.divisions",
-               "positive");
+  expect_error(error_of(text), line_of(text, "divisions"), "parts.bar.block.divisions", "positive");
 }
 
 TEST(SceneReaderErrors, TwoDivisions) {
@@ -544,7 +542,8 @@ TEST(SceneReaderErrors, DirectoryIsNotAScene) {
 TEST(SceneReaderErrors, FileErrorsNameThePath) {
   const fs::path dir =
       fs::temp_directory_path() /
-      ("blunt_reader_" + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
+      ("blunt_reader_" +
+       std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
   fs::create_directories(dir);
   const fs::path file = dir / "typo.toml";
   const std::string text = with(kScene, "material = \"steel\"", "material = \"stel\"");

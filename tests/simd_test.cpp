@@ -37,8 +37,8 @@ Batch from_lanes(const double* v) {
 }
 
 void expect_ulp(double scalar, double simd, const char* what, std::size_t l) {
-  EXPECT_LE(test::ulp_distance(scalar, simd), 2) << what << " lane " << l << ": " << scalar
-                                                 << " vs " << simd;
+  EXPECT_LE(test::ulp_distance(scalar, simd), 2)
+      << what << " lane " << l << ": " << scalar << " vs " << simd;
 }
 
 struct Lanes {
@@ -72,8 +72,8 @@ void load_lanes(const Lanes& L, std::size_t l, T* x, T* y, T* z, T* vx, T* vy, T
                 HexState<T>& st);
 
 template <>
-void load_lanes<double>(const Lanes& L, std::size_t l, double* x, double* y, double* z,
-                        double* vx, double* vy, double* vz, HexState<double>& st) {
+void load_lanes<double>(const Lanes& L, std::size_t l, double* x, double* y, double* z, double* vx,
+                        double* vy, double* vz, HexState<double>& st) {
   for (int a = 0; a < 8; ++a) {
     x[a] = L.x[a][l];
     y[a] = L.y[a][l];
@@ -102,7 +102,8 @@ void load_batch(const Lanes& L, Batch* x, Batch* y, Batch* z, Batch* vx, Batch* 
   st.sig = {from_lanes(L.sig[0]), from_lanes(L.sig[1]), from_lanes(L.sig[2]),
             from_lanes(L.sig[3]), from_lanes(L.sig[4]), from_lanes(L.sig[5])};
   for (int a = 0; a < 4; ++a)
-    st.hgs[a] = {from_lanes(L.hgs[3 * a]), from_lanes(L.hgs[3 * a + 1]), from_lanes(L.hgs[3 * a + 2])};
+    st.hgs[a] = {from_lanes(L.hgs[3 * a]), from_lanes(L.hgs[3 * a + 1]),
+                 from_lanes(L.hgs[3 * a + 2])};
   st.e_int = Batch(1.0);
   st.e_hg = Batch(0.5);
 }
@@ -151,16 +152,17 @@ TEST(ScalarSimd, JaumannBulkViscosityTimeStep) {
   }
   const double dt = 1e-6;
   const BulkViscosity bv;
-  const Sym6<Batch> rb = jaumann_rotate(
-      Sym6<Batch>{from_lanes(s[0]), from_lanes(s[1]), from_lanes(s[2]), from_lanes(s[3]),
-                  from_lanes(s[4]), from_lanes(s[5])},
-      Vec3<Batch>{from_lanes(w[0]), from_lanes(w[1]), from_lanes(w[2])}, Batch(dt));
-  const Batch qb = bulk_viscosity_pressure(bv, from_lanes(rho), from_lanes(len), from_lanes(c),
-                                           from_lanes(trd));
+  const Sym6<Batch> rb =
+      jaumann_rotate(Sym6<Batch>{from_lanes(s[0]), from_lanes(s[1]), from_lanes(s[2]),
+                                 from_lanes(s[3]), from_lanes(s[4]), from_lanes(s[5])},
+                     Vec3<Batch>{from_lanes(w[0]), from_lanes(w[1]), from_lanes(w[2])}, Batch(dt));
+  const Batch qb =
+      bulk_viscosity_pressure(bv, from_lanes(rho), from_lanes(len), from_lanes(c), from_lanes(trd));
   const Batch tb = courant_time_step(bv, from_lanes(len), from_lanes(c), from_lanes(trd));
   for (std::size_t l = 0; l < W; ++l) {
-    const Sym6<double> r = jaumann_rotate(Sym6<double>{s[0][l], s[1][l], s[2][l], s[3][l], s[4][l], s[5][l]},
-                                          Vec3<double>{w[0][l], w[1][l], w[2][l]}, dt);
+    const Sym6<double> r =
+        jaumann_rotate(Sym6<double>{s[0][l], s[1][l], s[2][l], s[3][l], s[4][l], s[5][l]},
+                       Vec3<double>{w[0][l], w[1][l], w[2][l]}, dt);
     expect_ulp(r.xx, lane(rb.xx, l), "rot xx", l);
     expect_ulp(r.xy, lane(rb.xy, l), "rot xy", l);
     expect_ulp(r.zx, lane(rb.zx, l), "rot zx", l);

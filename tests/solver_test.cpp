@@ -15,7 +15,9 @@
 namespace blunt {
 namespace {
 
-std::string scene_path(const char* name) { return std::string(BLUNT_SOURCE_DIR) + "/scenes/" + name; }
+std::string scene_path(const char* name) {
+  return std::string(BLUNT_SOURCE_DIR) + "/scenes/" + name;
+}
 
 Model test_block() {
   HexControl ctl;
@@ -113,7 +115,8 @@ TEST(Solver, MacNealHarderPatchTest) {
     ASSERT_EQ(g.num_elem, 7u);
     for (std::size_t c = 0; c < 6; ++c) {
       for (std::size_t e = 0; e < 7; ++e) {
-        EXPECT_NEAR(g.sig[c][e], g.sig[c][0], 1e-6 * amp * exact[c]) << "component " << c << " element " << e;
+        EXPECT_NEAR(g.sig[c][e], g.sig[c][0], 1e-6 * amp * exact[c])
+            << "component " << c << " element " << e;
         if (amp < 1.0) {
           EXPECT_NEAR(g.sig[c][e] / amp, exact[c], 1e-6 * exact[c]) << "component " << c;
         } else {

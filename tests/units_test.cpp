@@ -49,9 +49,7 @@ TEST(Units, DensityWithTrailingDigitPower) {
   expect_quantity("7.85 g/cm^3", 7850.0, blunt::units::kDensity);
 }
 
-TEST(Units, RateWithOneOverSecond) {
-  expect_quantity("1.5e-3 1/s", 1.5e-3, blunt::units::kRate);
-}
+TEST(Units, RateWithOneOverSecond) { expect_quantity("1.5e-3 1/s", 1.5e-3, blunt::units::kRate); }
 
 TEST(Units, Acceleration) { expect_quantity("9.81 m/s^2", 9.81, Dim{1, 0, -2}); }
 

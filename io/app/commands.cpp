@@ -76,7 +76,8 @@ int cmd_run(const RunArgs& a) {
   try {
     const SceneSpec spec = read_scene_file(a.scene);
     scene = build_scene(spec);
-    const fs::path out = a.out.empty() ? fs::path("out") / fs::path(a.scene).stem() : fs::path(a.out);
+    const fs::path out =
+        a.out.empty() ? fs::path("out") / fs::path(a.scene).stem() : fs::path(a.out);
     if (fs::exists(out) && !fs::is_directory(out))
       throw InputError(out.string() + ": error: --out exists and is not a directory");
     fmt::print(stderr, "blunt run {}: {}\n", a.scene, model_line(scene.model));
@@ -88,7 +89,8 @@ int cmd_run(const RunArgs& a) {
       double dt_crit = std::numeric_limits<double>::infinity();
       for (double d : s.element_time_steps()) dt_crit = std::min(dt_crit, d);
       if (scene.options.dt_fixed > dt_crit)
-        fmt::print(stderr, "warning: the fixed time step {:.4e} s exceeds the stable limit {:.4e} s\n",
+        fmt::print(stderr,
+                   "warning: the fixed time step {:.4e} s exceeds the stable limit {:.4e} s\n",
                    scene.options.dt_fixed, dt_crit);
     }
     Progress progress(stderr, scene.options.t_end, !a.quiet);
@@ -150,13 +152,16 @@ int cmd_check(const std::string& path) {
         dt_part = p.name;
       }
     }
-    const double dt = scene.options.dt_fixed > 0.0 ? scene.options.dt_fixed
-                                                   : scene.options.dt_safety * dt_min;
+    const double dt =
+        scene.options.dt_fixed > 0.0 ? scene.options.dt_fixed : scene.options.dt_safety * dt_min;
     fmt::print("initial time step {:.4e} s ({}), limited by part '{}' (stable limit {:.4e} s)\n",
-               dt, scene.options.dt_fixed > 0.0 ? "fixed" : fmt::format("safety {:.2f}", scene.options.dt_safety),
+               dt,
+               scene.options.dt_fixed > 0.0 ? "fixed"
+                                            : fmt::format("safety {:.2f}", scene.options.dt_safety),
                dt_part, dt_min);
     if (scene.options.dt_fixed > dt_min)
-      fmt::print("warning: the fixed time step exceeds the stable limit; the run will be unstable\n");
+      fmt::print(
+          "warning: the fixed time step exceeds the stable limit; the run will be unstable\n");
     fmt::print("end time {:.6g} s: about {:.0f} cycles\n", scene.options.t_end,
                std::ceil(scene.options.t_end / dt));
     fmt::print("node sets: {}, element sets: {}, boundary conditions: {}, histories: {}\n",

@@ -29,8 +29,10 @@ void Progress::update(double t, std::int64_t cycle, double dt, double wall) {
     std::fflush(out_);
     drawn_ = true;
   } else {
-    fmt::print(out_, "progress: {:5.1f}%  t = {:.4e} s  cycle {}  dt = {:.3e} s  wall {:.1f} s  ETA {:.0f} s\n",
-               100.0 * frac, t, cycle, dt, wall, eta);
+    fmt::print(
+        out_,
+        "progress: {:5.1f}%  t = {:.4e} s  cycle {}  dt = {:.3e} s  wall {:.1f} s  ETA {:.0f} s\n",
+        100.0 * frac, t, cycle, dt, wall, eta);
   }
 }
 

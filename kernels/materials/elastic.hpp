@@ -28,7 +28,7 @@ struct ElasticParams {
 // material_update(params, sig_rot, D, dt); the hex kernel calls it unqualified.
 template <class T>
 BLUNT_HD inline Sym6<T> material_update(const ElasticParams& p, const Sym6<T>& sig_rot,
-                                       const Sym6<T>& d, const T& dt) {
+                                        const Sym6<T>& d, const T& dt) {
   const T lam_tr = T(p.lambda) * (d.xx + d.yy + d.zz);
   const T two_mu(2.0 * p.mu);
   return {sig_rot.xx + dt * (lam_tr + two_mu * d.xx), sig_rot.yy + dt * (lam_tr + two_mu * d.yy),

@@ -24,21 +24,21 @@
 namespace blunt {
 
 struct JohnsonCookParams {
-  double density = 0.0;      // kg/m^3
-  double shear = 0.0;        // G, Pa
-  double bulk = 0.0;         // K, Pa
-  double a = 0.0;            // Pa
-  double b = 0.0;            // Pa
-  double n = 1.0;            // -
-  double c = 0.0;            // -
-  double m = 1.0;            // -
-  double rate0 = 1.0;        // 1/s
-  double t_room = 293.0;     // K
-  double t_melt = 1e30;      // K
-  double cv = 0.0;           // J/(kg K)
-  double beta = 0.9;         // Taylor-Quinney factor
-  double eps_fail = 1e30;    // failure plastic strain (erosion), -
-  bool thermal = false;      // use the thermal softening term and adiabatic heating
+  double density = 0.0;    // kg/m^3
+  double shear = 0.0;      // G, Pa
+  double bulk = 0.0;       // K, Pa
+  double a = 0.0;          // Pa
+  double b = 0.0;          // Pa
+  double n = 1.0;          // -
+  double c = 0.0;          // -
+  double m = 1.0;          // -
+  double rate0 = 1.0;      // 1/s
+  double t_room = 293.0;   // K
+  double t_melt = 1e30;    // K
+  double cv = 0.0;         // J/(kg K)
+  double beta = 0.9;       // Taylor-Quinney factor
+  double eps_fail = 1e30;  // failure plastic strain (erosion), -
+  bool thermal = false;    // use the thermal softening term and adiabatic heating
 };
 
 // Hardening part A + B eps_p^n and its slope, with eps_p floored at 1e-30 so that the slope
