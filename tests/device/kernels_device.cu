@@ -7,6 +7,8 @@
 #include "kernels/jaumann.hpp"
 #include "kernels/materials/elastic.hpp"
 #include "kernels/materials/johnson_cook.hpp"
+#include "kernels/materials/ogden.hpp"
+#include "kernels/eigen_sym3.hpp"
 #include "kernels/math.hpp"
 #include "kernels/tensor.hpp"
 
@@ -75,6 +77,18 @@ __global__ void johnson_cook_kernel(blunt::JohnsonCookParams p, double* sig, dou
   sig[6 * e] = s.xx + blunt::jc_flow_stress(p, eps_p[e], 100.0, temp[e]) * blunt::jc_failed(p, eps_p[e]);
 }
 
+__global__ void ogden_kernel(blunt::OgdenParams p, const double* f, double* sig, int n) {
+  const int e = blockIdx.x * blockDim.x + threadIdx.x;
+  if (e >= n) return;
+  blunt::Mat3<double> fm;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) fm.a[i][j] = f[9 * e + 3 * i + j];
+  const blunt::Sym6<double> s = blunt::ogden_cauchy_stress(p, fm);
+  double e0, e1, e2;
+  blunt::sym3_eigenvalues(s, e0, e1, e2);
+  sig[e] = s.xx + e0 + e1 + e2 + p.shear_modulus();
+}
+
 }  // namespace
 
 void launch_all(Soa s, blunt::ElasticParams m, blunt::HexControl c, int n, const double* in,
@@ -82,4 +96,5 @@ void launch_all(Soa s, blunt::ElasticParams m, blunt::HexControl c, int n, const
   hex_element_kernel<<<(n + 127) / 128, 128>>>(s, m, c, n);
   hex_pieces_kernel<<<1, 1>>>(in, out);
   johnson_cook_kernel<<<1, 32>>>(blunt::JohnsonCookParams{}, out, out, out, 1);
+  ogden_kernel<<<1, 32>>>(blunt::OgdenParams{}, in, out, 1);
 }

@@ -1,0 +1,84 @@
+// kernels/eigen_sym3.hpp -- eigenvalues of a symmetric 3x3 tensor and isotropic matrix
+// functions f(A) = sum_i f(a_i) n_i n_i^T, without eigenvectors and without branches.
+//
+// Eigenvalues (closed form, trigonometric; Smith 1961, CACM 4:168): with q = tr A / 3,
+// C = (A - q I) / p, p = sqrt(tr((A - q I)^2) / 6), r = det(C) / 2 clipped to [-1, 1] and
+// phi = acos(r) / 3:  a_max = q + 2 p cos(phi),  a_min = q + 2 p cos(phi + 2 pi / 3),
+// a_mid = 3 q - a_max - a_min. C is formed already divided by p, so nothing under- or
+// overflows; p = 0 (an isotropic tensor) gives three equal eigenvalues q.
+//
+// Matrix function by Newton interpolation on the nodes (x0, x1, x2) = (a_min, a_max, a_mid):
+//   f(A) = f[x0] I + f[x0,x1] (A - x0 I) + f[x0,x1,x2] (A - x0 I)(A - x1 I),
+// exact for any symmetric 3x3 A (Cayley-Hamilton). The divided differences fall back to their
+// confluent limits (f', f''/2, (f[x0,x1] - f'(x0)) / (x1 - x0)) when nodes are closer than a
+// relative 1e-8; the error of that switch is O(1e-16) in f(A) because each divided difference is
+// multiplied by the node gaps it divides by. So the result stays accurate when two or three
+// eigenvalues are equal or nearly equal, where eigenvectors are ill-defined. (The project's own
+// formulation; tests/ogden_test.cpp checks it against Eigen's eigen-decomposition.)
+#pragma once
+
+#include "kernels/math.hpp"
+#include "kernels/tensor.hpp"
+
+namespace blunt {
+
+// Ascending eigenvalues e0 <= e1 <= e2.
+template <class T>
+BLUNT_HD inline void sym3_eigenvalues(const Sym6<T>& a, T& e0, T& e1, T& e2) {
+  using namespace blunt::math;
+  const T q = (a.xx + a.yy + a.zz) * T(1.0 / 3.0);
+  const T cxx = a.xx - q, cyy = a.yy - q, czz = a.zz - q;
+  const T off = fma(a.xy, a.xy, fma(a.yz, a.yz, a.zx * a.zx));
+  const T p2 = (fma(cxx, cxx, fma(cyy, cyy, czz * czz)) + T(2) * off) * T(1.0 / 6.0);
+  const T p = sqrt(p2);
+  const T ip = T(1) / select(p > T(0), p, T(1));
+  const T bxx = cxx * ip, byy = cyy * ip, bzz = czz * ip;
+  const T bxy = a.xy * ip, byz = a.yz * ip, bzx = a.zx * ip;
+  const T det = bxx * fma(byy, bzz, -(byz * byz)) - bxy * fma(bxy, bzz, -(byz * bzx)) +
+                bzx * fma(bxy, byz, -(byy * bzx));
+  const T r = min(max(T(0.5) * det, T(-1)), T(1));
+  const T phi = acos(r) * T(1.0 / 3.0);
+  const T hi = fma(T(2) * p, cos(phi), q);
+  const T lo = fma(T(2) * p, cos(phi + T(2.0943951023931954923)), q);
+  e2 = hi;
+  e0 = lo;
+  e1 = T(3) * q - hi - lo;
+}
+
+// Symmetric product of two commuting symmetric tensors (polynomials in the same A).
+template <class T>
+BLUNT_HD inline Sym6<T> sym_product(const Sym6<T>& m, const Sym6<T>& n) {
+  using blunt::math::fma;
+  return {
+      fma(m.zx, n.zx, fma(m.xy, n.xy, m.xx * n.xx)), fma(m.yz, n.yz, fma(m.yy, n.yy, m.xy * n.xy)),
+      fma(m.zz, n.zz, fma(m.yz, n.yz, m.zx * n.zx)), fma(m.zx, n.yz, fma(m.xy, n.yy, m.xx * n.xy)),
+      fma(m.yz, n.zz, fma(m.yy, n.yz, m.xy * n.zx)), fma(m.zz, n.zx, fma(m.yz, n.xy, m.zx * n.xx))};
+}
+
+// Newton coefficients of an isotropic function on the eigenvalue nodes (x0, x1, x2), from the
+// values f_i = f(x_i), the slopes g_i = f'(x_i) and curvature h0 = f''(x0) / 2 supplied by the
+// caller. Returns d0 = f[x0], d1 = f[x0,x1], d2 = f[x0,x1,x2].
+template <class T>
+BLUNT_HD inline void newton_coefficients(const T& x0, const T& x1, const T& x2, const T& f0,
+                                         const T& f1, const T& f2, const T& g0, const T& g1,
+                                         const T& h0, T& d0, T& d1, T& d2) {
+  using namespace blunt::math;
+  const T scale = max(abs(x0), abs(x1)) * T(1e-8) + T(1e-300);
+  const T g01 = x1 - x0;  // >= 0, the widest gap
+  const T g12 = x2 - x1;  // <= 0
+  const T g02 = x2 - x0;  // >= 0
+  const auto all_equal = g01 < scale;
+  const T s01 = select(all_equal, T(1), g01);
+  const T dd01 = select(all_equal, g0, (f1 - f0) / s01);
+  const T sa12 = select(abs(g12) < scale, T(1), g12);
+  const T dd12 = select(abs(g12) < scale, g1, (f2 - f1) / sa12);
+  const T s02 = select(g02 < scale, T(1), g02);
+  // x2 ~ x0 (but x1 apart): the confluent difference f[x0,x0,x1]
+  const T conf = (dd01 - g0) / s01;
+  const T d2_gen = select(g02 < scale, conf, (dd12 - dd01) / s02);
+  d0 = f0;
+  d1 = dd01;
+  d2 = select(all_equal, h0, d2_gen);
+}
+
+}  // namespace blunt

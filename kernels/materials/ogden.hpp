@@ -1,0 +1,93 @@
+// kernels/materials/ogden.hpp -- compressible Ogden hyperelasticity (up to 5 terms), Cauchy
+// stress from the deformation gradient F (Ogden 1972, Proc. R. Soc. Lond. A 326:565-584).
+//
+// Convention (issue 3, verification.md): W = sum_k mu_k / alpha_k (lb1^a_k + lb2^a_k + lb3^a_k - 3)
+// + U(J), with the deviatoric stretches lb_i = J^(-1/3) lambda_i, J = det F, and the volumetric
+// part U(J) = K/2 (J - 1)^2 (K the bulk modulus, Pa). The small-strain shear modulus is
+// mu0 = 1/2 sum_k mu_k alpha_k. With B = F F^T (left Cauchy-Green, lambda_i^2 its eigenvalues):
+//   sigma = 1/J sum_k mu_k J^(-a_k/3) (B^(a_k/2) - 1/3 tr(B^(a_k/2)) I) + K (J - 1) I     (Pa)
+// The matrix powers B^(a/2) are isotropic functions of B, evaluated without eigenvectors by
+// kernels/eigen_sym3.hpp, so equal and nearly equal stretches are handled exactly.
+// Not yet wired into the hex kernel (issue 3): a lane-wise building block.
+#pragma once
+
+#include "kernels/eigen_sym3.hpp"
+#include "kernels/math.hpp"
+#include "kernels/tensor.hpp"
+
+namespace blunt {
+
+struct OgdenParams {
+  static constexpr int kMaxTerms = 5;
+  double density = 0.0;  // kg/m^3
+  double bulk = 0.0;     // K, Pa
+  int terms = 0;
+  double mu[kMaxTerms] = {0, 0, 0, 0, 0};     // Pa
+  double alpha[kMaxTerms] = {0, 0, 0, 0, 0};  // -
+  BLUNT_HD double shear_modulus() const {
+    double s = 0.0;
+    for (int k = 0; k < terms; ++k) s += 0.5 * mu[k] * alpha[k];
+    return s;
+  }
+};
+
+template <class T>
+BLUNT_HD inline Sym6<T> left_cauchy_green(const Mat3<T>& f) {
+  using blunt::math::fma;
+  auto row = [&](int i, int j) {
+    return fma(f.a[i][2], f.a[j][2], fma(f.a[i][1], f.a[j][1], f.a[i][0] * f.a[j][0]));
+  };
+  return {row(0, 0), row(1, 1), row(2, 2), row(0, 1), row(1, 2), row(2, 0)};
+}
+
+template <class T>
+BLUNT_HD inline T det3(const Mat3<T>& f) {
+  using blunt::math::fma;
+  const auto& a = f.a;
+  return a[0][0] * fma(a[1][1], a[2][2], -(a[1][2] * a[2][1])) -
+         a[0][1] * fma(a[1][0], a[2][2], -(a[1][2] * a[2][0])) +
+         a[0][2] * fma(a[1][0], a[2][1], -(a[1][1] * a[2][0]));
+}
+
+template <class T>
+BLUNT_HD inline Sym6<T> ogden_cauchy_stress(const OgdenParams& p, const Mat3<T>& f) {
+  using namespace blunt::math;
+  const Sym6<T> b = left_cauchy_green(f);
+  const T jac = det3(f);
+  T x0, xm, x1;
+  sym3_eigenvalues(b, x0, xm, x1);  // ascending; nodes (x0, x1, x2) = (min, max, mid)
+  const T x2 = xm;
+  const T tiny(1e-300);
+  x0 = max(x0, tiny);  // why: B is positive definite; guard round-off below zero
+  const T inv0 = T(1) / x0, inv1 = T(1) / max(x1, tiny);
+  const Sym6<T> m1{b.xx - x0, b.yy - x0, b.zz - x0, b.xy, b.yz, b.zx};
+  const Sym6<T> n1{b.xx - x1, b.yy - x1, b.zz - x1, b.xy, b.yz, b.zx};
+  const Sym6<T> m12 = sym_product(m1, n1);
+  const T lj = log(max(jac, tiny));
+  Sym6<T> s{T(0), T(0), T(0), T(0), T(0), T(0)};
+  for (int k = 0; k < p.terms; ++k) {
+    const double a = 0.5 * p.alpha[k];  // B^a = V^alpha
+    const T f0 = pow(x0, T(a)), f1 = pow(max(x1, tiny), T(a)), f2 = pow(max(x2, tiny), T(a));
+    const T g0 = T(a) * f0 * inv0, g1 = T(a) * f1 * inv1;
+    const T h0 = T(0.5 * a * (a - 1.0)) * f0 * inv0 * inv0;
+    T d0, d1, d2;
+    newton_coefficients(x0, x1, x2, f0, f1, f2, g0, g1, h0, d0, d1, d2);
+    const T tr3 = (f0 + f1 + f2) * T(1.0 / 3.0);              // 1/3 tr(B^a)
+    const T w = T(p.mu[k]) * exp(T(-p.alpha[k] / 3.0) * lj);  // mu_k J^(-alpha_k/3)
+    // B^a - 1/3 tr(B^a) I = (d0 - tr3) I + d1 m1 + d2 m12
+    const T diag = w * (d0 - tr3);
+    const T c1 = w * d1, c2 = w * d2;
+    s.xx = s.xx + diag + fma(c1, m1.xx, c2 * m12.xx);
+    s.yy = s.yy + diag + fma(c1, m1.yy, c2 * m12.yy);
+    s.zz = s.zz + diag + fma(c1, m1.zz, c2 * m12.zz);
+    s.xy = s.xy + fma(c1, m1.xy, c2 * m12.xy);
+    s.yz = s.yz + fma(c1, m1.yz, c2 * m12.yz);
+    s.zx = s.zx + fma(c1, m1.zx, c2 * m12.zx);
+  }
+  const T inv_j = T(1) / jac;
+  const T pr = T(p.bulk) * (jac - T(1));
+  return {fma(s.xx, inv_j, pr), fma(s.yy, inv_j, pr), fma(s.zz, inv_j, pr),
+          s.xy * inv_j,         s.yz * inv_j,         s.zx * inv_j};
+}
+
+}  // namespace blunt
