@@ -8,6 +8,7 @@
 #include "kernels/materials/elastic.hpp"
 #include "kernels/materials/johnson_cook.hpp"
 #include "kernels/materials/ogden.hpp"
+#include "kernels/materials/prony.hpp"
 #include "kernels/eigen_sym3.hpp"
 #include "kernels/math.hpp"
 #include "kernels/tensor.hpp"
@@ -86,7 +87,10 @@ __global__ void ogden_kernel(blunt::OgdenParams p, const double* f, double* sig,
   const blunt::Sym6<double> s = blunt::ogden_cauchy_stress(p, fm);
   double e0, e1, e2;
   blunt::sym3_eigenvalues(s, e0, e1, e2);
-  sig[e] = s.xx + e0 + e1 + e2 + p.shear_modulus();
+  blunt::PronyParams pr;
+  blunt::Sym6<double> h[blunt::PronyParams::kMaxTerms] = {};
+  const blunt::Sym6<double> v = blunt::prony_update(pr, s, s, h, 1e-6);
+  sig[e] = s.xx + e0 + e1 + e2 + p.shear_modulus() + v.xx;
 }
 
 }  // namespace
