@@ -141,6 +141,20 @@ BLUNT_HD inline Mat3<T> hex_velocity_gradient_v(const HexGeometry<T>& g, const V
   return m;
 }
 
+// Deformation gradient at the element centre relative to the initial configuration, in the
+// uniform-strain sense: F = 1/V0 sum_a x_a (x) B0_a = 1/V0 sum_k e_k(x) (x) D0_k, with D0_k and V0
+// from the initial geometry g0 and e_k the position modes of the current geometry g. Exact for
+// any affine motion of any (distorted) element. Dimensionless.
+template <class T>
+BLUNT_HD inline Mat3<T> hex_deformation_gradient(const HexGeometry<T>& g0,
+                                                 const HexGeometry<T>& g) {
+  Mat3<T> f = hex_velocity_gradient_v(g0, g.e);  // same contraction, positions for velocities
+  const T inv_v0 = T(1) / g0.volume;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) f.a[i][j] = f.a[i][j] * inv_v0;
+  return f;
+}
+
 // Largest face area squared (m^4), from the diagonals of each face (exact for planar faces,
 // the projected area for warped ones). Used for the characteristic length V / A_max.
 template <class T>

@@ -124,6 +124,29 @@ TEST(Hex8, GradientReproducesLinearFields) {
     }
 }
 
+// F at the centre reproduces any affine map x = A X + c exactly, on a distorted element.
+TEST(Hex8, DeformationGradientOfAffineMap) {
+  double x0[8], y0[8], z0[8], x[8], y[8], z[8];
+  test::distorted_hex(13, 0.2, x0, y0, z0);
+  const double a[3][3] = {{1.2, 0.1, -0.3}, {0.05, 0.8, 0.2}, {-0.1, 0.3, 1.1}};
+  for (int n = 0; n < 8; ++n) {
+    x[n] = a[0][0] * x0[n] + a[0][1] * y0[n] + a[0][2] * z0[n] + 0.5;
+    y[n] = a[1][0] * x0[n] + a[1][1] * y0[n] + a[1][2] * z0[n] - 0.2;
+    z[n] = a[2][0] * x0[n] + a[2][1] * y0[n] + a[2][2] * z0[n] + 1.0;
+  }
+  HexGeometry<double> g0, g;
+  hex_geometry(x0, y0, z0, g0);
+  hex_geometry(x, y, z, g);
+  const Mat3<double> f = hex_deformation_gradient(g0, g);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) EXPECT_NEAR(f.a[i][j], a[i][j], 1e-13) << i << j;
+  // and the volume ratio is det F for an affine map
+  Eigen::Matrix3d m;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) m(i, j) = a[i][j];
+  EXPECT_NEAR(g.volume / g0.volume, m.determinant(), 1e-13);
+}
+
 // Hourglass shape vectors gamma_alpha = Gamma_alpha - 1/V (e_alpha . B): orthogonal to the
 // constant and linear fields, built from the kernel's mode transform.
 TEST(Hex8, HourglassVectorsOrthogonalToRigidAndLinear) {

@@ -56,13 +56,14 @@ __global__ void hex_pieces_kernel(const double* in, double* out) {
   blunt::Vec3<double> ev[8];
   for (int k = 0; k < 8; ++k) ev[k] = g.e[k];
   const blunt::Mat3<double> l = blunt::hex_velocity_gradient_v(g, ev);
+  const blunt::Mat3<double> fdef = blunt::hex_deformation_gradient(g, g);
   blunt::Vec3<double> q[4];
   blunt::hourglass_velocities(g, ev, l, q);
   const blunt::Sym6<double> s = blunt::jaumann_rotate(blunt::sym(l), blunt::skew_axial(l), 1e-6);
   const blunt::Sym6<double> s2 =
       blunt::material_update(blunt::ElasticParams{1000.0, 1e6, 1e6}, s, blunt::deviator(s), 1e-6);
   const blunt::BulkViscosity bv;
-  out[0] = g.volume + blunt::hex_gradient_norm_sq(g) + blunt::hex_max_face_area_sq(x, y, z) +
+  out[0] = fdef.a[0][0] + g.volume + blunt::hex_gradient_norm_sq(g) + blunt::hex_max_face_area_sq(x, y, z) +
            b[0][0] + back[0] + q[0].x + blunt::von_mises_sq(s2) +
            blunt::bulk_viscosity_pressure(bv, 1000.0, 1e-3, 50.0, -10.0) +
            blunt::courant_time_step(bv, 1e-3, 50.0, -10.0) + blunt::math::abs(s2.xy);
