@@ -73,7 +73,7 @@ add_library(blunt::scenes ALIAS blunt_scenes)
 target_link_libraries(blunt_scenes PUBLIC blunt::engine)
 
 # io: units, scene files, histories (HDF5 for checkpoints and fields comes with issue 6).
-add_library(blunt_io STATIC io/units.cpp io/scene_reader.cpp io/history_csv.cpp io/run.cpp)
+add_library(blunt_io STATIC io/units.cpp io/scene_reader.cpp io/history_csv.cpp io/run.cpp io/homogenize.cpp)
 add_library(blunt::io ALIAS blunt_io)
 target_link_libraries(blunt_io PUBLIC blunt::engine blunt::scenes
   PRIVATE tomlplusplus::tomlplusplus hdf5::hdf5 fmt::fmt)

@@ -445,15 +445,7 @@ SceneSpec read_table(const toml::table& root, const std::string& file, const std
 }
 
 SceneSpec parse_text(const std::string& text, const std::string& name) {
-  toml::table root;
-  try {
-    root = toml::parse(text, name);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream s;
-    s << name << ":" << e.source().begin.line << ":" << e.source().begin.column
-      << ": error: malformed TOML: " << e.description();
-    throw InputError(s.str());
-  }
+  const toml::table root = io_detail::parse_toml(text, name);
   return read_table(root, name, text);
 }
 

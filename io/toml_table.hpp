@@ -17,6 +17,7 @@
 
 #include "engine/error.hpp"
 #include "io/units.hpp"
+#include "scenes/scene_spec.hpp"  // SourceLoc
 
 namespace blunt::io_detail {
 
@@ -273,5 +274,17 @@ class Tab {
   const Ctx& ctx_;
   std::set<std::string> used_;
 };
+
+// Parses TOML text; a syntax error becomes an InputError naming file, line and column.
+inline toml::table parse_toml(const std::string& text, const std::string& name) {
+  try {
+    return toml::parse(text, name);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream s;
+    s << name << ":" << e.source().begin.line << ":" << e.source().begin.column
+      << ": error: malformed TOML: " << e.description();
+    throw InputError(s.str());
+  }
+}
 
 }  // namespace blunt::io_detail

@@ -13,6 +13,7 @@
 #include "engine/error.hpp"
 #include "io/app/progress.hpp"
 #include "io/history_csv.hpp"
+#include "io/homogenize.hpp"
 #include "io/run.hpp"
 #include "io/scene_reader.hpp"
 
@@ -69,11 +70,25 @@ std::string summary_text(const RunResult& r, const RunArgs& a, const Model& m) {
   return s;
 }
 
+// Runs a command body, mapping bad input to exit code 2 and any other error to 1.
+template <class F>
+int guarded(F&& body) {
+  try {
+    return body();
+  } catch (const InputError& e) {
+    fmt::print(stderr, "{}\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return 1;
+  }
+}
+
 }  // namespace
 
 int cmd_run(const RunArgs& a) {
   BuiltScene scene;
-  try {
+  return guarded([&] {
     const SceneSpec spec = read_scene_file(a.scene);
     scene = build_scene(spec);
     const fs::path out =
@@ -119,17 +134,11 @@ int cmd_run(const RunArgs& a) {
       return 3;
     }
     return 0;
-  } catch (const InputError& e) {
-    fmt::print(stderr, "{}\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "error: {}\n", e.what());
-    return 1;
-  }
+  });
 }
 
 int cmd_check(const std::string& path) {
-  try {
+  return guarded([&] {
     const SceneSpec spec = read_scene_file(path);
     BuiltScene scene = build_scene(spec);
     Model& m = scene.model;
@@ -168,13 +177,15 @@ int cmd_check(const std::string& path) {
                m.registry.node_sets.size(), m.registry.element_sets.size(), m.velocity_bcs.size(),
                scene.probes.size());
     return 0;
-  } catch (const InputError& e) {
-    fmt::print(stderr, "{}\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "error: {}\n", e.what());
-    return 1;
-  }
+  });
+}
+
+int cmd_homogenize(const std::string& file, bool json) {
+  return guarded([&] {
+    const HomogenizeResult r = homogenize(read_homogenize_file(file));
+    fmt::print("{}", json ? homogenize_json(r) : homogenize_table(r));
+    return 0;
+  });
 }
 
 }  // namespace blunt::app

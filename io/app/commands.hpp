@@ -15,5 +15,6 @@ struct RunArgs {
 
 int cmd_run(const RunArgs& a);
 int cmd_check(const std::string& scene);
+int cmd_homogenize(const std::string& file, bool json);
 
 }  // namespace blunt::app

@@ -18,6 +18,13 @@ int main(int argc, char** argv) {
   CLI::App* check_cmd = app.add_subcommand("check", "validate a scene and report its model");
   check_cmd->add_option("scene", check_scene, "scene file (TOML)")->required();
 
+  std::string homog_file;
+  bool homog_json = false;
+  CLI::App* homog_cmd = app.add_subcommand(
+      "homogenize", "bone and cartilage homogenisation chain (Chaufer et al. 2023, Eqs. 1-6)");
+  homog_cmd->add_option("file", homog_file, "homogenisation input (TOML)")->required();
+  homog_cmd->add_flag("--json", homog_json, "machine-readable output");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -26,5 +33,6 @@ int main(int argc, char** argv) {
   }
   if (*run_cmd) return blunt::app::cmd_run(run);
   if (*check_cmd) return blunt::app::cmd_check(check_scene);
+  if (*homog_cmd) return blunt::app::cmd_homogenize(homog_file, homog_json);
   return 2;
 }
