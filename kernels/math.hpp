@@ -24,6 +24,8 @@ BLUNT_HD inline double abs(double x) noexcept { return ::fabs(x); }
 BLUNT_HD inline double log(double x) noexcept { return ::log(x); }
 BLUNT_HD inline double exp(double x) noexcept { return ::exp(x); }
 BLUNT_HD inline double pow(double x, double y) noexcept { return ::pow(x, y); }
+BLUNT_HD inline double acos(double x) noexcept { return ::acos(x); }
+BLUNT_HD inline double cos(double x) noexcept { return ::cos(x); }
 // a * b + c, fused where the target has FMA (as xsimd's batch fma is), unfused otherwise, so that
 // scalar and SIMD lanes round identically on every target.
 BLUNT_HD inline double fma(double a, double b, double c) noexcept {
