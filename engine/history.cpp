@@ -10,7 +10,7 @@ const char* const kVoigt[6] = {"xx", "yy", "zz", "xy", "yz", "zx"};
 HistoryRecorder::HistoryRecorder() {
   columns_ = {{"time", "s"},       {"cycle", "-"},       {"dt", "s"},         {"E_kinetic", "J"},
               {"E_internal", "J"}, {"E_hourglass", "J"}, {"W_external", "J"}, {"E_total", "J"},
-              {"E_error", "J"},    {"E_error_rel", "-"}};
+              {"E_error", "J"},    {"E_error_rel", "-"}, {"E_eroded", "J"},   {"eroded", "-"}};
 }
 
 void HistoryRecorder::add_probe(const HistoryProbe& p) {
@@ -42,9 +42,9 @@ int HistoryRecorder::column(const std::string& name) const {
 EnergyBalance HistoryRecorder::sample(Solver& s) {
   const EnergyBalance e = s.energy();
   const Model& m = s.model();
-  data_.insert(data_.end(),
-               {s.time(), static_cast<double>(s.cycle()), s.dt(), e.kinetic, e.internal,
-                e.hourglass, e.external_work, e.total, e.error, e.relative_error});
+  data_.insert(data_.end(), {s.time(), static_cast<double>(s.cycle()), s.dt(), e.kinetic,
+                             e.internal, e.hourglass, e.external_work, e.total, e.error,
+                             e.relative_error, e.eroded, static_cast<double>(e.num_eroded)});
   for (const HistoryProbe& p : probes_) {
     double acc[6] = {0, 0, 0, 0, 0, 0};
     if (p.kind == ProbeKind::Stress) {

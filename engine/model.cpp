@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <type_traits>
 
 #include "engine/error.hpp"
 
@@ -101,6 +102,15 @@ Model ModelBuilder::build() {
     for (auto& s : g.hgs) s.assign(g.num_pad, 0.0);
     for (auto* a : {&g.e_int, &g.e_hg, &g.mass, &g.vol, &g.vol0}) a->assign(g.num_pad, 0.0);
     g.ext_id = hex_ids_[p];
+    std::visit(
+        [&](const auto& mp) {
+          using MS = MaterialState<std::decay_t<decltype(mp)>, double>;
+          double init[MS::kCount > 0 ? MS::kCount : 1];
+          MS::initial(mp, init);
+          for (int i = 0; i < MS::kCount; ++i) g.mat_state.emplace_back(g.num_pad, init[i]);
+          if constexpr (MS::kErodes) g.alive_state = MS::kCount - 1;
+        },
+        def.material);
     const double rho0 = std::visit([](const auto& mp) { return mp.density; }, def.material);
     for (std::size_t e = 0; e < hx.size(); ++e) {
       double x[8], y[8], z[8];

@@ -17,6 +17,7 @@
 #include "engine/aligned.hpp"
 #include "kernels/hex8_element.hpp"
 #include "kernels/materials/elastic.hpp"
+#include "kernels/materials/johnson_cook.hpp"
 
 namespace blunt {
 
@@ -40,7 +41,7 @@ struct NodeStore {
   void resize(std::size_t n);
 };
 
-using MaterialParams = std::variant<ElasticParams>;
+using MaterialParams = std::variant<ElasticParams, JohnsonCookParams>;
 
 struct HexGroup {
   int part = -1;  // index into Registry::parts
@@ -57,6 +58,8 @@ struct HexGroup {
   AlignedVector<double> mass;                       // element mass, kg
   AlignedVector<double> vol;                        // current volume, m^3
   AlignedVector<double> vol0;                       // initial volume, m^3
+  std::vector<AlignedVector<double>> mat_state;     // MaterialState<Params>::kCount arrays
+  int alive_state = -1;                             // index of the alive flag, or -1
   std::vector<std::int64_t> ext_id;                 // stable external id
 };
 

@@ -46,7 +46,15 @@ inline void hex_lanes(Model& m, HexGroup& g, const Mat& mat, const HexControl& c
   const T mass = load_as<T>(g.mass.data() + e);
 
   HexOutput<T> out;
-  hex8_update(x, y, z, vx, vy, vz, mass, mat, ctl, st, out);
+  using MS = MaterialState<Mat, T>;
+  MS ms;
+  if constexpr (MS::kCount > 0)
+    for (int i = 0; i < MS::kCount; ++i)
+      ms.v[i] = load_as<T>(g.mat_state[static_cast<std::size_t>(i)].data() + e);
+  hex8_update(x, y, z, vx, vy, vz, mass, mat, ctl, st, ms, out);
+  if constexpr (MS::kCount > 0)
+    for (int i = 0; i < MS::kCount; ++i)
+      simd::store(g.mat_state[static_cast<std::size_t>(i)].data() + e, ms.v[i]);
 
   using simd::store;
   store(g.sig[0].data() + e, st.sig.xx);
@@ -80,6 +88,7 @@ void hex_chunk_typed(Model& m, HexGroup& g, const Mat& mat, const HexChunk& c, d
   ctl.dt = dt;
   double dt_min = std::numeric_limits<double>::infinity();
   std::int32_t bad = -1;
+  double bad_vol = 0.0;
   std::size_t e = c.begin;
 #if BLUNT_ENABLE_SIMD
   using simd::Batch;
@@ -91,9 +100,13 @@ void hex_chunk_typed(Model& m, HexGroup& g, const Mat& mat, const HexChunk& c, d
       hex_lanes<Batch, kStiff>(m, g, mat, ctl, e, dte, vol);
       const auto good = (vol > Batch(0.0)) & (dte > Batch(0.0));
       if (!xsimd::all(good) && bad < 0) {
+        alignas(64) double vl[w], dl[w];
+        vol.store_aligned(vl);
+        dte.store_aligned(dl);
         for (std::size_t l = 0; l < w; ++l)
-          if (!(g.vol[e + l] > 0.0) || !(dte.get(l) > 0.0)) {
+          if (!(vl[l] > 0.0) || !(dl[l] > 0.0)) {
             bad = static_cast<std::int32_t>(e + l);
+            bad_vol = vl[l];
             break;
           }
       }
@@ -109,12 +122,15 @@ void hex_chunk_typed(Model& m, HexGroup& g, const Mat& mat, const HexChunk& c, d
   for (; e < c.end; ++e) {
     double dte, vol;
     hex_lanes<double, kStiff>(m, g, mat, ctl, e, dte, vol);
-    if ((!(vol > 0.0) || !(dte > 0.0)) && bad < 0) bad = static_cast<std::int32_t>(e);
+    if ((!(vol > 0.0) || !(dte > 0.0)) && bad < 0) {
+      bad = static_cast<std::int32_t>(e);
+      bad_vol = vol;
+    }
     dt_min = std::min(dt_min, dte);
   }
   r.dt_min = dt_min;
   r.bad = bad;
-  r.bad_volume = bad >= 0 ? g.vol[static_cast<std::size_t>(bad)] : 0.0;
+  r.bad_volume = bad_vol;
 }
 
 }  // namespace

@@ -48,7 +48,7 @@ Solver::Solver(Model& model, Executor& exec, const SolverOptions& options)
   pass_energy_ = exec_.pass_id("energy.reduce");
   hex_results_.resize(model_.hex_chunks.size());
   node_results_.resize(model_.num_node_chunks);
-  chunk_energy_.resize(2 * model_.hex_chunks.size());
+  chunk_energy_.resize(4 * model_.hex_chunks.size());
 }
 
 void Solver::element_pass(double dt) {
@@ -157,19 +157,33 @@ EnergyBalance Solver::energy() {
   exec_.run(pass_energy_, model_.hex_chunks.size(), [&](std::size_t c) {
     const HexChunk& ch = model_.hex_chunks[c];
     const HexGroup& g = model_.groups[static_cast<std::size_t>(ch.group)];
-    double ei = 0.0, eh = 0.0;
+    double ei = 0.0, eh = 0.0, ee = 0.0, ne = 0.0;
     for (std::size_t e = ch.begin; e < ch.end; ++e) {
       ei += g.e_int[e];
       eh += g.e_hg[e];
     }
-    chunk_energy_[2 * c] = ei;
-    chunk_energy_[2 * c + 1] = eh;
+    if (g.alive_state >= 0) {  // eroded elements: their (frozen) internal energy and count
+      const AlignedVector<double>& alive = g.mat_state[static_cast<std::size_t>(g.alive_state)];
+      for (std::size_t e = ch.begin; e < ch.end; ++e)
+        if (alive[e] == 0.0) {
+          ee += g.e_int[e];
+          ne += 1.0;
+        }
+    }
+    chunk_energy_[4 * c] = ei;
+    chunk_energy_[4 * c + 1] = eh;
+    chunk_energy_[4 * c + 2] = ee;
+    chunk_energy_[4 * c + 3] = ne;
   });
   EnergyBalance b;
-  for (std::size_t c = 0; c < model_.hex_chunks.size(); ++c) {
-    b.internal += chunk_energy_[2 * c];
-    b.hourglass += chunk_energy_[2 * c + 1];
+  double ne = 0.0;
+  for (std::size_t c = 0; c < model_.hex_chunks.size(); ++c) {  // why: fixed-order sums
+    b.internal += chunk_energy_[4 * c];
+    b.hourglass += chunk_energy_[4 * c + 1];
+    b.eroded += chunk_energy_[4 * c + 2];
+    ne += chunk_energy_[4 * c + 3];
   }
+  b.num_eroded = static_cast<std::int64_t>(ne);
   b.kinetic = kinetic_n_;
   b.external_work = w_n_;
   b.total = b.kinetic + b.internal + b.hourglass;

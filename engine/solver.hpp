@@ -29,12 +29,14 @@ struct SolverOptions {
 };
 
 struct EnergyBalance {
-  double kinetic = 0.0;        // J
-  double internal = 0.0;       // J (includes bulk-viscosity work)
-  double hourglass = 0.0;      // J
-  double external_work = 0.0;  // J, work done on the model by prescribed motion
-  double total = 0.0;          // kinetic + internal + hourglass, J
-  double error = 0.0;          // total - total_0 - external_work, J
+  double kinetic = 0.0;         // J
+  double internal = 0.0;        // J (includes bulk-viscosity work and eroded elements)
+  double eroded = 0.0;          // J, internal energy of the eroded elements (part of internal)
+  std::int64_t num_eroded = 0;  // eroded elements
+  double hourglass = 0.0;       // J
+  double external_work = 0.0;   // J, work done on the model by prescribed motion
+  double total = 0.0;           // kinetic + internal + hourglass, J
+  double error = 0.0;           // total - total_0 - external_work, J
   double relative_error = 0.0;
 };
 

@@ -29,8 +29,9 @@ void write_history_csv(const HistoryRecorder& h, const std::string& path) {
   for (std::size_t r = 0; r < h.num_rows(); ++r) {
     for (std::size_t c = 0; c < cols.size(); ++c) {
       if (c) s += ",";
-      s += cols[c].name == "cycle" ? fmt::format("{}", static_cast<long long>(h.at(r, c)))
-                                   : fmt::format("{:.12g}", h.at(r, c));
+      s += (cols[c].name == "cycle" || cols[c].name == "eroded")
+               ? fmt::format("{}", static_cast<long long>(h.at(r, c)))
+               : fmt::format("{:.12g}", h.at(r, c));
     }
     s += "\n";
   }

@@ -38,6 +38,8 @@ inline std::string kind_name(const Dim& d) {
   if (d == units::kPressure) return "a pressure";
   if (d == units::kForce) return "a force";
   if (d == units::kEnergy) return "an energy";
+  if (d == units::kTemperature) return "a temperature";
+  if (d == units::kSpecificHeat) return "a specific heat";
   return "a dimensionless number";
 }
 

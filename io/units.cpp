@@ -19,7 +19,7 @@ struct UnitDef {
 };
 
 // Symbols accepted in scene files, with their SI value.
-constexpr std::array<UnitDef, 38> kUnits{{
+constexpr std::array<UnitDef, 39> kUnits{{
     {"m", 1.0, kLength},         {"mm", 1e-3, kLength},
     {"cm", 1e-2, kLength},       {"um", 1e-6, kLength},
     {"µm", 1e-6, kLength},       {"km", 1e3, kLength},
@@ -39,6 +39,7 @@ constexpr std::array<UnitDef, 38> kUnits{{
     {"L", 1e-3, Dim{3, 0, 0}},   {"rad", 1.0, kDimensionless},
     {"1", 1.0, kDimensionless},  {"-", 1.0, kDimensionless},
     {"%", 1e-2, kDimensionless}, {"kph", 1.0 / 3.6, kVelocity},
+    {"K", 1.0, kTemperature},
 }};
 
 const UnitDef* find_unit(std::string_view s) {
@@ -47,8 +48,8 @@ const UnitDef* find_unit(std::string_view s) {
   return nullptr;
 }
 
-Dim scaled(const Dim& d, int p) { return {d.l * p, d.m * p, d.t * p}; }
-Dim added(const Dim& a, const Dim& b) { return {a.l + b.l, a.m + b.m, a.t + b.t}; }
+Dim scaled(const Dim& d, int p) { return {d.l * p, d.m * p, d.t * p, d.k * p}; }
+Dim added(const Dim& a, const Dim& b) { return {a.l + b.l, a.m + b.m, a.t + b.t, a.k + b.k}; }
 
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
@@ -111,6 +112,7 @@ std::string si_name(const Dim& d) {
   put("kg", d.m);
   put("m", d.l);
   put("s", d.t);
+  put("K", d.k);
   const std::string n = has_num ? num.str() : std::string("1");
   return has_den ? n + "/" + den.str() : n;
 }

@@ -10,9 +10,9 @@
 
 namespace blunt::units {
 
-// Dimension as exponents of length, mass and time.
+// Dimension as exponents of length, mass, time and temperature.
 struct Dim {
-  int l = 0, m = 0, t = 0;
+  int l = 0, m = 0, t = 0, k = 0;  // length, mass, time, temperature
   bool operator==(const Dim&) const = default;
 };
 
@@ -26,6 +26,8 @@ inline constexpr Dim kDensity{-3, 1, 0};
 inline constexpr Dim kPressure{-1, 1, -2};
 inline constexpr Dim kForce{1, 1, -2};
 inline constexpr Dim kEnergy{2, 1, -2};
+inline constexpr Dim kTemperature{0, 0, 0, 1};
+inline constexpr Dim kSpecificHeat{2, 0, -2, -1};  // J/(kg K)
 
 // The SI unit of a dimension, e.g. "Pa", "m/s", "kg/m^3".
 std::string si_name(const Dim& d);

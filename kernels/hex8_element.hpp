@@ -23,6 +23,8 @@
 #include "kernels/hourglass.hpp"
 #include "kernels/jaumann.hpp"
 #include "kernels/materials/elastic.hpp"
+#include "kernels/materials/johnson_cook.hpp"
+#include "kernels/materials/state.hpp"
 
 namespace blunt {
 
@@ -51,7 +53,8 @@ template <class T, class MatParams>
 BLUNT_HD BLUNT_FORCE_INLINE void hex8_update(const T* x, const T* y, const T* z, const T* vx,
                                              const T* vy, const T* vz, const T& mass,
                                              const MatParams& mat, const HexControl& ctl,
-                                             HexState<T>& st, HexOutput<T>& out) {
+                                             HexState<T>& st, MaterialState<MatParams, T>& ms,
+                                             HexOutput<T>& out) {
   using namespace blunt::math;
   HexGeometry<T> g;
   hex_geometry(x, y, z, g);
@@ -78,7 +81,7 @@ BLUNT_HD BLUNT_FORCE_INLINE void hex8_update(const T* x, const T* y, const T* z,
 
   // 3. stress
   const Sym6<T> sig_old = st.sig;
-  const Sym6<T> sig_new = material_update(mat, jaumann_rotate(sig_old, w, dt), d, dt);
+  const Sym6<T> sig_new = material_update(mat, jaumann_rotate(sig_old, w, dt), d, dt, ms);
   st.sig = sig_new;
 
   // 4. bulk viscosity, length, wave speed
@@ -87,7 +90,7 @@ BLUNT_HD BLUNT_FORCE_INLINE void hex8_update(const T* x, const T* y, const T* z,
   const T mod(mat.wave_modulus());
   const T c = sqrt(mod / rho);
   const T len = vol_s / sqrt(select(amax_sq > T(0), amax_sq, T(1)));
-  const T q = bulk_viscosity_pressure(ctl.bulk, rho, len, c, tr_d);
+  T q = bulk_viscosity_pressure(ctl.bulk, rho, len, c, tr_d);
 
   // 5. hourglass
   const T bb = hex_gradient_norm_sq(g);
@@ -104,6 +107,15 @@ BLUNT_HD BLUNT_FORCE_INLINE void hex8_update(const T* x, const T* y, const T* z,
     // why the mean of old and new: the stored energy of the stiffness form is then exact
     // (trapezoid rule), without a bias of 1/2 c_s (dt q)^2 per cycle
     p_hg = p_hg + dot(c_v * qv[a] + T(0.5) * (hgs_old + st.hgs[a]), qv[a]);
+  }
+
+  // eroded elements (materials with erosion only; compiled out otherwise): no hourglass force,
+  // no further energy, no time-step limit
+  if constexpr (MaterialState<MatParams, T>::kErodes) {
+    const T alive = ms.alive();
+    for (int a = 0; a < 4; ++a) qh[a] = alive * qh[a];
+    p_hg = alive * p_hg;
+    q = alive * q;
   }
 
   // 6. energies
@@ -153,6 +165,16 @@ BLUNT_HD BLUNT_FORCE_INLINE void hex8_update(const T* x, const T* y, const T* z,
   // 8. time step
   out.volume = vol;
   out.dt = courant_time_step(ctl.bulk, len, c, tr_d);
+  if constexpr (MaterialState<MatParams, T>::kErodes) {
+    const T alive = ms.alive();
+    for (int a = 0; a < 8; ++a) {
+      out.fx[a] = alive * out.fx[a];
+      out.fy[a] = alive * out.fy[a];
+      out.fz[a] = alive * out.fz[a];
+    }
+    out.dt = select(alive > T(0), out.dt, T(1e30));
+    out.volume = select(alive > T(0), out.volume, T(1));  // why: a dead element may invert freely
+  }
 }
 
 }  // namespace blunt

@@ -162,8 +162,11 @@ BuiltScene build_scene(const SceneSpec& spec) {
     HexControl ctl;
     ctl.hourglass = ps.hourglass;
     ctl.bulk = ps.bulk;
-    const int p = b.add_part(ps.name, ms.name,
-                             ElasticParams::from_young(ms.density, ms.young, ms.poisson), ctl);
+    const MaterialParams mat =
+        ms.model == "johnson_cook"
+            ? MaterialParams(ms.jc)
+            : MaterialParams(ElasticParams::from_young(ms.density, ms.young, ms.poisson));
+    const int p = b.add_part(ps.name, ms.name, mat, ctl);
     {
       if (ps.block) {
         add_block(b, p, ps.block->origin, ps.block->size, ps.block->divisions);

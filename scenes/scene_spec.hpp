@@ -12,6 +12,7 @@
 #include "engine/history.hpp"
 #include "kernels/bulk_viscosity.hpp"
 #include "kernels/hourglass.hpp"
+#include "kernels/materials/johnson_cook.hpp"
 
 namespace blunt {
 
@@ -28,6 +29,7 @@ struct MaterialSpec {
   double density = 0.0;  // kg/m^3
   double young = 0.0;    // Pa
   double poisson = 0.0;  // -
+  JohnsonCookParams jc;  // model "johnson_cook": the plasticity parameters (elastic ones above)
   SourceLoc loc;
 };
 

@@ -197,7 +197,8 @@ HexOutput<double> run_element(const double* x, const double* y, const double* z,
   HexOutput<double> out;
   HexGeometry<double> g;
   hex_geometry(x, y, z, g);
-  hex8_update(x, y, z, vx, vy, vz, 7850.0 * g.volume, mat, ctl, st, out);
+  MaterialState<ElasticParams, double> ms;
+  hex8_update(x, y, z, vx, vy, vz, 7850.0 * g.volume, mat, ctl, st, ms, out);
   return out;
 }
 

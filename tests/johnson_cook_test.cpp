@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "engine/simd.hpp"
@@ -144,6 +145,88 @@ TEST(JohnsonCook, ScalarMatchesSimd) {
     EXPECT_NEAR(out_ep[l], e, 1e-12 * (e + 1e-12)) << "lane " << l;
     EXPECT_NEAR(out_tp[l], t, 1e-12 * t) << "lane " << l;
   }
+}
+
+}  // namespace
+}  // namespace blunt
+
+// ---- Johnson-Cook in the solver (scenes/jc_tension.toml) ----
+
+#include "io/run.hpp"
+#include "io/scene_reader.hpp"
+
+namespace blunt {
+namespace {
+
+std::vector<double> history_column(const HistoryRecorder& h, const std::string& name) {
+  const int c = h.column(name);
+  EXPECT_GE(c, 0) << name;
+  std::vector<double> v;
+  for (std::size_t r = 0; r < h.num_rows(); ++r) v.push_back(h.at(r, static_cast<std::size_t>(c)));
+  return v;
+}
+
+// Uniaxial true stress of the elastic-plastic material at true strain eps (A, B, n, E).
+double jc_uniaxial(double eps, double a, double b, double n, double e) {
+  if (e * eps <= a) return e * eps;
+  double sig = a;
+  for (int i = 0; i < 100; ++i) sig = a + b * std::pow(std::max(eps - sig / e, 0.0), n);
+  return sig;
+}
+
+TEST(JohnsonCookSolver, UniaxialTensionFollowsClosedForm) {
+  const SceneSpec spec = read_scene_file(std::string(BLUNT_SOURCE_DIR) + "/scenes/jc_tension.toml");
+  BuiltScene b = build_scene(spec);
+  RunConfig cfg;
+  cfg.threads = 2;
+  const RunResult r = run_model(b, cfg);
+  ASSERT_FALSE(r.failed) << r.failure;
+  const auto ux = history_column(r.histories, "x1.ux");
+  const auto sxx = history_column(r.histories, "all.sxx");
+  const auto syy = history_column(r.histories, "all.syy");
+  int checked = 0;
+  for (std::size_t i = 0; i < ux.size(); ++i) {
+    const double eps = std::log(1.0 + ux[i] / 0.01);
+    if (eps < 0.02) continue;  // past the end of the velocity ramp and its transient
+    const double ref = jc_uniaxial(eps, 90e6, 292e6, 0.31, 124e9);
+    EXPECT_NEAR(sxx[i], ref, 0.02 * ref) << "true strain " << eps;
+    EXPECT_NEAR(syy[i], 0.0, 0.02 * ref) << "uniaxial stress";
+    ++checked;
+  }
+  EXPECT_GT(checked, 50);
+  EXPECT_LT(std::abs(r.final_energy.relative_error), 0.01);
+  EXPECT_EQ(r.final_energy.num_eroded, 0);
+}
+
+// With a failure strain of 0.05 elements erode on the way to a strain of 0.09: the run goes on
+// past them (an eroded element may distort freely), the eroded count only grows, the eroded
+// elements' internal energy is reported, and the energy balance still closes.
+TEST(JohnsonCookSolver, ErosionRemovesElementsAndKeepsTheBalance) {
+  SceneSpec spec = read_scene_file(std::string(BLUNT_SOURCE_DIR) + "/scenes/jc_tension.toml");
+  ASSERT_EQ(spec.materials[0].model, "johnson_cook");
+  spec.materials[0].jc.eps_fail = 0.05;
+  BuiltScene b = build_scene(spec);
+  RunConfig cfg;
+  const RunResult r = run_model(b, cfg);
+  ASSERT_FALSE(r.failed) << r.failure;
+  const auto eroded = history_column(r.histories, "eroded");
+  const auto e_eroded = history_column(r.histories, "E_eroded");
+  EXPECT_EQ(eroded.front(), 0.0);
+  EXPECT_GE(eroded.back(), 1.0);
+  for (std::size_t i = 1; i < eroded.size(); ++i) EXPECT_GE(eroded[i], eroded[i - 1]);
+  EXPECT_GT(e_eroded.back(), 0.0);
+  EXPECT_LT(e_eroded.back(), r.final_energy.internal + 1e-12);
+  EXPECT_EQ(r.final_energy.num_eroded, static_cast<std::int64_t>(eroded.back()));
+  // the eroded elements hold no stress
+  const HexGroup& g = b.model.groups[0];
+  for (std::size_t e = 0; e < g.num_elem; ++e)
+    if (g.mat_state[2][e] == 0.0) {
+      EXPECT_EQ(g.sig[0][e], 0.0);
+      EXPECT_GE(g.mat_state[0][e], 0.05);
+    }
+  std::printf("eroded %g of 8, E_eroded %.4g J, balance error %.3g %%\n", eroded.back(),
+              e_eroded.back(), 100.0 * r.final_energy.relative_error);
+  EXPECT_LT(std::abs(r.final_energy.relative_error), 0.02);
 }
 
 }  // namespace

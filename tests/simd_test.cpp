@@ -183,13 +183,15 @@ TEST(ScalarSimd, CompleteHexUpdateBothHourglassForms) {
       HexState<Batch> sb;
       load_batch(L, x, y, z, vx, vy, vz, sb);
       HexOutput<Batch> ob;
-      hex8_update(x, y, z, vx, vy, vz, Batch(1e-3), mat, ctl, sb, ob);
+      MaterialState<ElasticParams, Batch> msb;
+      hex8_update(x, y, z, vx, vy, vz, Batch(1e-3), mat, ctl, sb, msb, ob);
       for (std::size_t l = 0; l < W; ++l) {
         double xs[8], ys[8], zs[8], vxs[8], vys[8], vzs[8];
         HexState<double> ss;
         load_lanes(L, l, xs, ys, zs, vxs, vys, vzs, ss);
         HexOutput<double> os;
-        hex8_update(xs, ys, zs, vxs, vys, vzs, 1e-3, mat, ctl, ss, os);
+        MaterialState<ElasticParams, double> mss;
+        hex8_update(xs, ys, zs, vxs, vys, vzs, 1e-3, mat, ctl, ss, mss, os);
         for (int a = 0; a < 8; ++a) {
           expect_ulp(os.fx[a], lane(ob.fx[a], l), "fx", l);
           expect_ulp(os.fy[a], lane(ob.fy[a], l), "fy", l);

@@ -8,6 +8,7 @@
 // lambda = E nu / ((1 + nu)(1 - 2 nu)), mu = E / (2 (1 + nu)).
 #pragma once
 
+#include "kernels/materials/state.hpp"
 #include "kernels/tensor.hpp"
 
 namespace blunt {
@@ -25,10 +26,11 @@ struct ElasticParams {
 };
 
 // The constitutive increment on the already rotated stress. Every material overloads
-// material_update(params, sig_rot, D, dt); the hex kernel calls it unqualified.
+// material_update(params, sig_rot, D, dt, state); the hex kernel calls it unqualified.
 template <class T>
 BLUNT_HD inline Sym6<T> material_update(const ElasticParams& p, const Sym6<T>& sig_rot,
-                                        const Sym6<T>& d, const T& dt) {
+                                        const Sym6<T>& d, const T& dt,
+                                        MaterialState<ElasticParams, T>& /*no state*/) {
   const T lam_tr = T(p.lambda) * (d.xx + d.yy + d.zz);
   const T two_mu(2.0 * p.mu);
   return {sig_rot.xx + dt * (lam_tr + two_mu * d.xx), sig_rot.yy + dt * (lam_tr + two_mu * d.yy),

@@ -15,9 +15,10 @@
 // q = sqrt(3/2 s:s), solve q - 3 G d_eps - sig_y(eps_p + d_eps) = 0 by a fixed number of Newton
 // steps (no per-lane branches: idle lanes compute and are masked), then
 //   s_new = (1 - 3 G d_eps / q) s,   eps_p += d_eps,   T += beta sig_y d_eps / (rho cv).
-// Not yet wired into the hex kernel (issue 3): these are the lane-wise building blocks.
+// material_update() below is the hex kernel's entry: elastic predictor, return, erosion.
 #pragma once
 
+#include "kernels/materials/state.hpp"
 #include "kernels/math.hpp"
 #include "kernels/tensor.hpp"
 
@@ -39,6 +40,21 @@ struct JohnsonCookParams {
   double beta = 0.9;       // Taylor-Quinney factor
   double eps_fail = 1e30;  // failure plastic strain (erosion), -
   bool thermal = false;    // use the thermal softening term and adiabatic heating
+  BLUNT_HD double wave_modulus() const { return bulk + 4.0 / 3.0 * shear; }
+};
+
+// State per element: equivalent plastic strain (-), temperature (K), alive (1, or 0 once eroded).
+template <class T>
+struct MaterialState<JohnsonCookParams, T> {
+  static constexpr int kCount = 3;
+  static constexpr bool kErodes = true;
+  T v[3];
+  BLUNT_HD const T& alive() const { return v[2]; }
+  static void initial(const JohnsonCookParams& p, double* out) {
+    out[0] = 0.0;
+    out[1] = p.t_room;
+    out[2] = 1.0;
+  }
 };
 
 // Hardening part A + B eps_p^n and its slope, with eps_p floored at 1e-30 so that the slope
@@ -117,6 +133,27 @@ template <class T>
 BLUNT_HD inline T jc_failed(const JohnsonCookParams& p, const T& eps_p) {
   using namespace blunt::math;
   return select(eps_p >= T(p.eps_fail), T(1), T(0));
+}
+
+// The hex kernel's entry: elastic predictor on the rotated stress (lambda = K - 2/3 G), radial
+// return at the equivalent deviatoric strain rate sqrt(2/3 D':D'), and erosion: once eps_p
+// reaches the failure strain the element is dead (alive = 0) and carries no stress.
+template <class T>
+BLUNT_HD inline Sym6<T> material_update(const JohnsonCookParams& p, const Sym6<T>& sig_rot,
+                                        const Sym6<T>& d, const T& dt,
+                                        MaterialState<JohnsonCookParams, T>& ms) {
+  using namespace blunt::math;
+  const T lam_tr = T(p.bulk - 2.0 / 3.0 * p.shear) * (d.xx + d.yy + d.zz);
+  const T two_mu(2.0 * p.shear);
+  const Sym6<T> trial{
+      sig_rot.xx + dt * (lam_tr + two_mu * d.xx), sig_rot.yy + dt * (lam_tr + two_mu * d.yy),
+      sig_rot.zz + dt * (lam_tr + two_mu * d.zz), sig_rot.xy + dt * (two_mu * d.xy),
+      sig_rot.yz + dt * (two_mu * d.yz),          sig_rot.zx + dt * (two_mu * d.zx)};
+  const Sym6<T> dd = deviator(d);
+  const T eps_rate = sqrt(T(2.0 / 3.0) * ddot(dd, dd));
+  const Sym6<T> s = jc_radial_return(p, trial, ms.v[0], eps_rate, ms.v[1]);
+  ms.v[2] = ms.v[2] * (T(1) - jc_failed(p, ms.v[0]));
+  return ms.v[2] * s;
 }
 
 }  // namespace blunt

@@ -34,10 +34,21 @@ __global__ void hex_element_kernel(Soa s, blunt::ElasticParams mat, blunt::HexCo
   }
   blunt::HexState<double> st{};
   blunt::HexOutput<double> out;
-  blunt::hex8_update(x, y, z, vx, vy, vz, s.mass[e], mat, ctl, st, out);
+  blunt::MaterialState<blunt::ElasticParams, double> ms;
+  blunt::hex8_update(x, y, z, vx, vy, vz, s.mass[e], mat, ctl, st, ms, out);
   for (int a = 0; a < 8; ++a) s.f[24 * e + a] = out.fx[a] + out.fy[a] + out.fz[a];
   s.dt[e] = out.dt;
   s.vol[e] = out.volume;
+}
+
+__global__ void hex_jc_kernel(Soa s, blunt::JohnsonCookParams mat, blunt::HexControl ctl) {
+  double x[8], y[8], z[8], vx[8], vy[8], vz[8];
+  for (int a = 0; a < 8; ++a) x[a] = y[a] = z[a] = vx[a] = vy[a] = vz[a] = s.x[a];
+  blunt::HexState<double> st{};
+  blunt::MaterialState<blunt::JohnsonCookParams, double> ms{};
+  blunt::HexOutput<double> out;
+  blunt::hex8_update(x, y, z, vx, vy, vz, s.mass[0], mat, ctl, st, ms, out);
+  s.dt[0] = out.dt + ms.v[0];
 }
 
 __global__ void hex_pieces_kernel(const double* in, double* out) {
@@ -60,8 +71,9 @@ __global__ void hex_pieces_kernel(const double* in, double* out) {
   blunt::Vec3<double> q[4];
   blunt::hourglass_velocities(g, ev, l, q);
   const blunt::Sym6<double> s = blunt::jaumann_rotate(blunt::sym(l), blunt::skew_axial(l), 1e-6);
+  blunt::MaterialState<blunt::ElasticParams, double> no_state;
   const blunt::Sym6<double> s2 =
-      blunt::material_update(blunt::ElasticParams{1000.0, 1e6, 1e6}, s, blunt::deviator(s), 1e-6);
+      blunt::material_update(blunt::ElasticParams{1000.0, 1e6, 1e6}, s, blunt::deviator(s), 1e-6, no_state);
   const blunt::BulkViscosity bv;
   out[0] = fdef.a[0][0] + g.volume + blunt::hex_gradient_norm_sq(g) + blunt::hex_max_face_area_sq(x, y, z) +
            b[0][0] + back[0] + q[0].x + blunt::von_mises_sq(s2) +
@@ -100,6 +112,7 @@ void launch_all(Soa s, blunt::ElasticParams m, blunt::HexControl c, int n, const
                 double* out) {
   hex_element_kernel<<<(n + 127) / 128, 128>>>(s, m, c, n);
   hex_pieces_kernel<<<1, 1>>>(in, out);
+  hex_jc_kernel<<<1, 1>>>(s, blunt::JohnsonCookParams{}, c);
   johnson_cook_kernel<<<1, 32>>>(blunt::JohnsonCookParams{}, out, out, out, 1);
   ogden_kernel<<<1, 32>>>(blunt::OgdenParams{}, in, out, 1);
 }
