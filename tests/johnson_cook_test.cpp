@@ -154,17 +154,12 @@ TEST(JohnsonCook, ScalarMatchesSimd) {
 
 #include "io/run.hpp"
 #include "io/scene_reader.hpp"
+#include "test_util.hpp"
 
 namespace blunt {
 namespace {
 
-std::vector<double> history_column(const HistoryRecorder& h, const std::string& name) {
-  const int c = h.column(name);
-  EXPECT_GE(c, 0) << name;
-  std::vector<double> v;
-  for (std::size_t r = 0; r < h.num_rows(); ++r) v.push_back(h.at(r, static_cast<std::size_t>(c)));
-  return v;
-}
+using test::history_column;
 
 // Uniaxial true stress of the elastic-plastic material at true strain eps (A, B, n, E).
 double jc_uniaxial(double eps, double a, double b, double n, double e) {

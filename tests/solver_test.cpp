@@ -11,9 +11,12 @@
 #include "io/run.hpp"
 #include "io/scene_reader.hpp"
 #include "scenes/block.hpp"
+#include "test_util.hpp"
 
 namespace blunt {
 namespace {
+
+using test::history_column;
 
 std::string scene_path(const char* name) {
   return std::string(BLUNT_SOURCE_DIR) + "/scenes/" + name;
@@ -86,14 +89,6 @@ RunResult run_scene(const SceneSpec& spec, int threads = 1) {
   return run_model(b, cfg);
 }
 
-std::vector<double> column(const HistoryRecorder& h, const std::string& name) {
-  const int c = h.column(name);
-  EXPECT_GE(c, 0) << name;
-  std::vector<double> v;
-  for (std::size_t r = 0; r < h.num_rows(); ++r) v.push_back(h.at(r, static_cast<std::size_t>(c)));
-  return v;
-}
-
 // MacNeal-Harder: uniform stress to 1e-6 relative in all seven distorted elements, and the exact
 // small-strain value once the amplitude is small enough for geometric effects to vanish.
 TEST(Solver, MacNealHarderPatchTest) {
@@ -143,15 +138,15 @@ TEST(Solver, ElasticBarWaveSpeedAndStress) {
   ASSERT_FALSE(r.failed) << r.failure;
   const double rho = 7850, e = 210e9, v0 = 1.0, len = 0.5, area = 1e-4;
   const double c_bar = std::sqrt(e / rho);
-  const auto t = column(r.histories, "time");
+  const auto t = history_column(r.histories, "time");
   for (double x : {0.125, 0.25, 0.375}) {
     const std::string name = "x" + std::to_string(static_cast<int>(x * 1000)) + ".vx";
-    const double arrival = crossing_time(t, column(r.histories, name), -0.5 * v0);
+    const double arrival = crossing_time(t, history_column(r.histories, name), -0.5 * v0);
     EXPECT_NEAR(arrival, x / c_bar, 0.02 * x / c_bar) << name;
   }
   const double sig_ref = -rho * c_bar * v0;
-  const auto sxx = column(r.histories, "x250.sxx");
-  const auto fx = column(r.histories, "end.Fx");
+  const auto sxx = history_column(r.histories, "x250.sxx");
+  const auto fx = history_column(r.histories, "end.Fx");
   const double t_settle = 0.25 / c_bar + 15e-6, t_back = (2 * len - 0.25) / c_bar;
   double mean = 0.0;
   int n = 0;
@@ -176,9 +171,9 @@ TEST(Solver, FreeVibrationConservesEnergy) {
   const RunResult r = run_scene(spec, 2);
   ASSERT_FALSE(r.failed) << r.failure;
   EXPECT_EQ(r.cycles, 10000);
-  const auto etot = column(r.histories, "E_total");
-  const auto eint = column(r.histories, "E_internal");
-  const auto err = column(r.histories, "E_error");
+  const auto etot = history_column(r.histories, "E_total");
+  const auto eint = history_column(r.histories, "E_internal");
+  const auto err = history_column(r.histories, "E_error");
   double max_int = 0.0;
   for (double x : eint) max_int = std::max(max_int, x);
   EXPECT_GT(max_int, 0.1 * etot[0]);  // energy really moves between kinetic and internal
@@ -232,7 +227,7 @@ TEST(Solver, EndsAtEndTime) {
   SceneSpec spec = read_scene_file(scene_path("bar_wave.toml"));
   spec.end_time = 20e-6;
   const RunResult r = run_scene(spec);
-  const auto t = column(r.histories, "time");
+  const auto t = history_column(r.histories, "time");
   EXPECT_EQ(t.front(), 0.0);
   EXPECT_EQ(t.back(), 20e-6);
 }

@@ -12,6 +12,9 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <vector>
+
+#include "engine/history.hpp"
 
 namespace blunt::test {
 
@@ -69,6 +72,16 @@ inline std::string read_file(const std::filesystem::path& p) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// One column of a history, by name (a test failure when it does not exist).
+inline std::vector<double> history_column(const HistoryRecorder& h, const std::string& name) {
+  const int c = h.column(name);
+  EXPECT_GE(c, 0) << name;
+  std::vector<double> v;
+  if (c < 0) return v;
+  for (std::size_t r = 0; r < h.num_rows(); ++r) v.push_back(h.at(r, static_cast<std::size_t>(c)));
+  return v;
 }
 
 }  // namespace blunt::test
