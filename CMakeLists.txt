@@ -63,7 +63,7 @@ target_include_directories(blunt_kernels INTERFACE ${PROJECT_SOURCE_DIR})
 add_library(blunt_engine STATIC
   engine/model.cpp engine/executor.cpp engine/passes.cpp engine/solver.cpp engine/history.cpp
   engine/contact.cpp engine/rigid.cpp engine/particles.cpp engine/sph_neighbours.cpp
-  engine/sph.cpp)
+  engine/sph.cpp engine/shells.cpp)
 add_library(blunt::engine ALIAS blunt_engine)
 # GCC 12 warns inside its own AVX-512 headers (_mm512_undefined_*); silence it where xsimd is used.
 set(BLUNT_SIMD_WARNING_FIXES -Wno-uninitialized -Wno-maybe-uninitialized)

@@ -153,6 +153,18 @@ void set_element_counters(benchmark::State& state, std::int64_t num_elem) {
   state.counters["elements"] = Counter(ne);
 }
 
+void time_executor_pass(benchmark::State& state, Executor& exec, int pass, std::size_t n,
+                        const std::function<void(std::size_t)>& body, const void* results) {
+  exec.run(pass, n, body);  // warm-up
+  const AllocProbe probe;
+  for (auto _ : state) {
+    exec.run(pass, n, body);
+    benchmark::DoNotOptimize(results);
+    benchmark::ClobberMemory();
+  }
+  probe.check(state);
+}
+
 void apply_sweep(benchmark::internal::Benchmark* b) {
   b->ArgsProduct({element_counts(), thread_counts()})->UseRealTime()->Unit(benchmark::kMicrosecond);
 }

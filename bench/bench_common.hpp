@@ -11,6 +11,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -77,6 +78,12 @@ class AllocProbe {
  private:
   std::int64_t start_;
 };
+
+// The timed loop of a pass benchmark: one warm-up run, then one executor run of body over n tasks
+// per iteration, no heap allocation allowed inside (AllocProbe). results: what DoNotOptimize
+// keeps alive.
+void time_executor_pass(benchmark::State& state, Executor& exec, int pass, std::size_t n,
+                        const std::function<void(std::size_t)>& body, const void* results);
 
 // Registers the sweep size x threads on a benchmark (with UseRealTime and the time unit).
 void apply_sweep(benchmark::internal::Benchmark* b);

@@ -54,14 +54,7 @@ struct PassSetup {
   // no heap allocation allowed inside, counters per element.
   void time_pass(benchmark::State& state, int pass, std::size_t n,
                  const std::function<void(std::size_t)>& body, const void* results) {
-    exec.run(pass, n, body);  // warm-up
-    const AllocProbe probe;
-    for (auto _ : state) {
-      exec.run(pass, n, body);
-      benchmark::DoNotOptimize(results);
-      benchmark::ClobberMemory();
-    }
-    probe.check(state);
+    time_executor_pass(state, exec, pass, n, body, results);
     set_element_counters(state, state.range(0));
     state.counters["exec_threads"] = static_cast<double>(state.range(1));
   }

@@ -24,6 +24,7 @@
 #include "kernels/materials/ogden.hpp"
 #include "kernels/materials/visco_ogden.hpp"
 #include "kernels/rigid_surface.hpp"
+#include "kernels/shell4.hpp"
 
 namespace blunt {
 
@@ -102,11 +103,64 @@ struct HexGroup {
   std::vector<std::int64_t> ext_id;                 // stable external id
 };
 
+// A homogeneous group of 4-node shells (kernels/shell4.hpp): the elements of one shell part
+// (one material, elastic or Johnson-Cook, one thickness and control), padded to kPad. Corner k
+// of element e: translational force at Model::cf*[corner_offset + k * num_pad + e], moment at
+// RotationStore::cm*[rot_corner_offset + k * num_pad + e].
+struct ShellGroup {
+  int part = -1;  // index into Registry::parts
+  MaterialParams material;
+  ShellControl control;  // thickness, points, hourglass, moduli, state layout (dt set per cycle)
+  std::size_t num_elem = 0;
+  std::size_t num_pad = 0;
+  std::size_t corner_offset = 0;
+  std::size_t rot_corner_offset = 0;
+  std::array<AlignedVector<std::int32_t>, 4> conn;   // node index of corner k
+  std::array<AlignedVector<std::int32_t>, 4> rconn;  // rotational dof (RotationStore) of corner k
+  AlignedVector<double> e_int;  // internal energy, J
+  AlignedVector<double> e_hg;   // hourglass energy, J
+  AlignedVector<double> mass;   // element mass rho t A0, kg
+  AlignedVector<double> area;   // current area, m^2
+  AlignedVector<double> area0;  // initial area, m^2
+  // stresses and material state, control.layout.count values per element (kernels/shell4.hpp
+  // ShellLayout), interleaved by SIMD batch as HexGroup::mat_state
+  AlignedVector<double> state;
+  double& at(int i, std::size_t e) { return state[state_index(i, e)]; }
+  double at(int i, std::size_t e) const { return state[state_index(i, e)]; }
+  std::size_t state_index(int i, std::size_t e) const {
+    const auto count = static_cast<std::size_t>(control.layout.count);
+    return ((e / kPad) * count + static_cast<std::size_t>(i)) * kPad + e % kPad;
+  }
+  bool alive(std::size_t e) const {
+    return control.layout.alive < 0 || at(control.layout.alive, e) != 0.0;
+  }
+  std::vector<std::int64_t> ext_id;  // stable external id
+};
+
+// The rotational dofs of the nodes that belong to shells, in a compact list (ascending node
+// index). Rotational inertia lumped per element corner as m_e / 4 alpha, alpha = max(t^2 / 12,
+// A / 4) (kernels/shell4.hpp). Rotations have no prescribed values other than zero (`fixed`).
+struct RotationStore {
+  std::vector<std::int32_t> node;             // the model node of each dof set, ascending
+  AlignedVector<double> wx, wy, wz;           // angular velocity at t_{n-1/2}, rad/s
+  AlignedVector<double> mx, my, mz;           // assembled moment at t_n, N m
+  AlignedVector<double> inertia, inv_inertia;  // kg m^2, 1/(kg m^2)
+  std::vector<std::uint8_t> fixed;            // rotations held at zero (kDofX/Y/Z: global axes)
+  AlignedVector<double> cmx, cmy, cmz;        // shell corner moments, N m
+  std::vector<std::int32_t> corner_ptr;       // dof -> corner CSR offsets (size + 1)
+  std::vector<std::int32_t> corner_index;     // flat corner-moment index, ascending
+  std::size_t size() const { return node.size(); }
+  // The dof set of model node i, or -1 (i is in no shell).
+  int find(std::int32_t i) const;
+};
+
 struct Part {
   std::int64_t id = 0;
   std::string name;
   std::string material;             // material name as given in the scene
-  std::vector<int> groups;          // indices into Model::groups
+  std::vector<int> groups;          // indices into Model::groups (hexahedra)
+  std::vector<int> shell_groups;    // indices into Model::shells (a shell part: no hexahedra)
+  double thickness = 0.0;           // shell parts, m
   std::vector<std::int32_t> nodes;  // sorted, unique
   std::size_t num_elem = 0;
   double mass = 0.0;  // kg
@@ -144,6 +198,7 @@ struct VelocityBC {
   std::uint8_t dofs = 0;
   std::vector<double> vx, vy, vz;  // per node, m/s
   double ramp_time = 0.0;          // s
+  std::uint8_t rot_dofs = 0;       // rotations held at zero about these global axes (shell nodes)
 };
 
 // A rigid body: an analytic shape (kernels/rigid_surface.hpp; an impactor or a wall, which
@@ -250,6 +305,10 @@ struct HexChunk {
   int group;
   std::uint32_t begin, end;
 };
+struct ShellChunk {
+  int group;  // index into Model::shells
+  std::uint32_t begin, end;
+};
 
 struct Model {
   NodeStore nodes;
@@ -270,14 +329,23 @@ struct Model {
   std::vector<std::int32_t> corner_index;  // flat corner-force index, in ascending order
   std::vector<HexChunk> hex_chunks;
   std::size_t num_node_chunks = 0;
+  // shells (empty without): groups, rotational dofs, tasks
+  std::vector<ShellGroup> shells;
+  RotationStore rot;
+  std::vector<ShellChunk> shell_chunks;
+  std::size_t num_rot_chunks = 0;
 
   static constexpr std::uint32_t kHexChunk = 128;   // elements per task
   static constexpr std::uint32_t kNodeChunk = 512;  // nodes per task
+  static constexpr std::uint32_t kShellChunk = 128;  // shells per task
+  static constexpr std::uint32_t kRotChunk = 512;    // rotational dof sets per task
 
-  std::size_t num_elements() const;
+  std::size_t num_elements() const;  // hexahedra and shells
+  std::size_t num_shells() const;
   std::size_t num_nodes() const { return nodes.size(); }
   // Element external id and part name, for messages.
   std::string describe_element(int group, std::size_t index) const;
+  std::string describe_shell(int group, std::size_t index) const;
 };
 
 // Builds a model: nodes, parts with their material and control, hexahedra. build() checks every
@@ -288,6 +356,17 @@ class ModelBuilder {
   int add_part(const std::string& name, const std::string& material_name,
                const MaterialParams& material, const HexControl& control);
   void add_hex(int part, const std::array<std::int32_t, 8>& conn, std::int64_t ext_id = -1);
+  // A part of 4-node shells (kernels/shell4.hpp): control gives the thickness (m), the points
+  // through the thickness, the hourglass control, the shear factor and the failed points that
+  // erode; build() derives the moduli and the state layout. Elastic and Johnson-Cook materials.
+  int add_shell_part(const std::string& name, const std::string& material_name,
+                     const MaterialParams& material, const ShellControl& control);
+  // A shell, nodes counter-clockwise about its normal (a convex quadrilateral).
+  void add_shell(int part, const std::array<std::int32_t, 4>& conn, std::int64_t ext_id = -1);
+  bool is_shell_part(int part) const { return parts_[static_cast<std::size_t>(part)].shell; }
+  const std::vector<std::array<std::int32_t, 4>>& part_shells(int part) const {
+    return shells_[static_cast<std::size_t>(part)];
+  }
   // Declares a part rigid (HexGroup::rigid); make_rigid_part_body (engine/rigid.hpp) then makes
   // its body.
   void set_rigid(int part) { parts_[static_cast<std::size_t>(part)].rigid = true; }
@@ -311,10 +390,16 @@ class ModelBuilder {
     MaterialParams material;
     HexControl control;
     bool rigid = false;
+    bool shell = false;
+    ShellControl shell_control;
   };
   std::vector<PartDef> parts_;
   std::vector<std::vector<std::array<std::int32_t, 8>>> hexes_;
   std::vector<std::vector<std::int64_t>> hex_ids_;
+  std::vector<std::vector<std::array<std::int32_t, 4>>> shells_;
+  std::vector<std::vector<std::int64_t>> shell_ids_;
+  void build_shells(Model& m, std::size_t p, Part& part);
+  void build_rotations(Model& m);
   std::int64_t next_elem_id_ = 1;
 };
 

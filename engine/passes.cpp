@@ -2,9 +2,17 @@
 
 #include <algorithm>
 #include <limits>
+#include <type_traits>
 
 #include "engine/simd.hpp"
 #include "kernels/hex8_element.hpp"
+#include "kernels/shell4.hpp"
+
+#if defined(__GNUC__)
+#define BLUNT_LAMBDA_INLINE __attribute__((always_inline))
+#else
+#define BLUNT_LAMBDA_INLINE
+#endif
 
 namespace blunt {
 
@@ -85,23 +93,24 @@ inline void hex_lanes(Model& m, HexGroup& g, const Mat& mat, const HexControl& c
   vol_out = out.volume;
 }
 
-template <bool kStiff, class Mat>
-void hex_chunk_typed(Model& m, HexGroup& g, const Mat& mat, const HexChunk& c, double dt,
-                     HexChunkResult& r, bool use_simd) {
-  HexControl ctl = g.control;
-  ctl.dt = dt;
+// Runs lanes(T{}, e, dt, size) over the elements [begin, end) of a chunk, SIMD batches first and
+// the tail (and everything when use_simd is false) one element at a time; returns the smallest
+// time step and the first element whose size (volume or area) or time step is not positive.
+template <class Lanes>
+BLUNT_FORCE_INLINE void scan_chunk(std::size_t begin, std::size_t end, bool use_simd, Lanes&& lanes,
+                       double& dt_min_out, std::int32_t& bad_out, double& bad_size_out) {
   double dt_min = std::numeric_limits<double>::infinity();
   std::int32_t bad = -1;
-  double bad_vol = 0.0;
-  std::size_t e = c.begin;
+  double bad_size = 0.0;
+  std::size_t e = begin;
 #if BLUNT_ENABLE_SIMD
   using simd::Batch;
   constexpr std::size_t w = simd::kLanes;
   if (use_simd) {
     Batch bmin(std::numeric_limits<double>::infinity());
-    for (; e + w <= c.end; e += w) {
+    for (; e + w <= end; e += w) {
       Batch dte, vol;
-      hex_lanes<Batch, kStiff>(m, g, mat, ctl, e, dte, vol);
+      lanes(Batch{}, e, dte, vol);
       const auto good = (vol > Batch(0.0)) & (dte > Batch(0.0));
       if (!xsimd::all(good) && bad < 0) {
         alignas(64) double vl[w], dl[w];
@@ -110,7 +119,7 @@ void hex_chunk_typed(Model& m, HexGroup& g, const Mat& mat, const HexChunk& c, d
         for (std::size_t l = 0; l < w; ++l)
           if (!(vl[l] > 0.0) || !(dl[l] > 0.0)) {
             bad = static_cast<std::int32_t>(e + l);
-            bad_vol = vl[l];
+            bad_size = vl[l];
             break;
           }
       }
@@ -123,18 +132,83 @@ void hex_chunk_typed(Model& m, HexGroup& g, const Mat& mat, const HexChunk& c, d
 #else
   (void)use_simd;
 #endif
-  for (; e < c.end; ++e) {
+  for (; e < end; ++e) {
     double dte, vol;
-    hex_lanes<double, kStiff>(m, g, mat, ctl, e, dte, vol);
+    lanes(0.0, e, dte, vol);
     if ((!(vol > 0.0) || !(dte > 0.0)) && bad < 0) {
       bad = static_cast<std::int32_t>(e);
-      bad_vol = vol;
+      bad_size = vol;
     }
     dt_min = std::min(dt_min, dte);
   }
-  r.dt_min = dt_min;
-  r.bad = bad;
-  r.bad_volume = bad_vol;
+  dt_min_out = dt_min;
+  bad_out = bad;
+  bad_size_out = bad_size;
+}
+
+template <bool kStiff, class Mat>
+void hex_chunk_typed(Model& m, HexGroup& g, const Mat& mat, const HexChunk& c, double dt,
+                     HexChunkResult& r, bool use_simd) {
+  HexControl ctl = g.control;
+  ctl.dt = dt;
+  scan_chunk(
+      c.begin, c.end, use_simd,
+      // why always_inline: without it GCC 12 keeps the lambda a call and the hex pass was 5-8 %
+      // slower than with the loop written out (BM_HexForce/37000, interleaved runs)
+      [&](auto tag, std::size_t e, auto& dte, auto& vol) BLUNT_LAMBDA_INLINE {
+        hex_lanes<decltype(tag), kStiff>(m, g, mat, ctl, e, dte, vol);
+      },
+      r.dt_min, r.bad, r.bad_volume);
+}
+
+// One shell (T = double) or kLanes shells starting at e (kernels/shell4.hpp).
+template <class T, class Mat>
+inline void shell_lanes(Model& m, ShellGroup& g, const Mat& mat, const ShellControl& ctl,
+                        std::size_t e, T& dt_out, T& area_out) {
+  using simd::gather_as;
+  using simd::load_as;
+  using simd::store;
+  const NodeStore& n = m.nodes;
+  const RotationStore& rs = m.rot;
+  ShellNodes<T> nd;
+  for (std::size_t k = 0; k < 4; ++k) {
+    const std::int32_t* idx = g.conn[k].data() + e;
+    nd.x[k] = gather_as<T>(n.x.data(), idx);
+    nd.y[k] = gather_as<T>(n.y.data(), idx);
+    nd.z[k] = gather_as<T>(n.z.data(), idx);
+    nd.vx[k] = gather_as<T>(n.vx.data(), idx);
+    nd.vy[k] = gather_as<T>(n.vy.data(), idx);
+    nd.vz[k] = gather_as<T>(n.vz.data(), idx);
+    const std::int32_t* ridx = g.rconn[k].data() + e;
+    nd.wx[k] = gather_as<T>(rs.wx.data(), ridx);
+    nd.wy[k] = gather_as<T>(rs.wy.data(), ridx);
+    nd.wz[k] = gather_as<T>(rs.wz.data(), ridx);
+  }
+  // the element's state is one contiguous block per batch (AoSoA)
+  const int count = ctl.layout.count;
+  double* state = g.state.data() + g.state_index(0, e);
+  T s[kShellMaxState];
+  for (int i = 0; i < count; ++i) s[i] = load_as<T>(state + i * kPad);
+  T e_int = load_as<T>(g.e_int.data() + e);
+  T e_hg = load_as<T>(g.e_hg.data() + e);
+  ShellOutput<T> out;
+  shell4_update(nd, mat, ctl, s, e_int, e_hg, out);
+  for (int i = 0; i < count; ++i) store(state + i * kPad, s[i]);
+  store(g.e_int.data() + e, e_int);
+  store(g.e_hg.data() + e, e_hg);
+  store(g.area.data() + e, out.area);
+  const std::size_t base = g.corner_offset + e, rbase = g.rot_corner_offset + e;
+  RotationStore& rw = m.rot;
+  for (std::size_t k = 0; k < 4; ++k) {
+    store(m.cfx.data() + base + k * g.num_pad, out.fx[k]);
+    store(m.cfy.data() + base + k * g.num_pad, out.fy[k]);
+    store(m.cfz.data() + base + k * g.num_pad, out.fz[k]);
+    store(rw.cmx.data() + rbase + k * g.num_pad, out.mx[k]);
+    store(rw.cmy.data() + rbase + k * g.num_pad, out.my[k]);
+    store(rw.cmz.data() + rbase + k * g.num_pad, out.mz[k]);
+  }
+  dt_out = out.dt;
+  area_out = out.area;
 }
 
 }  // namespace
@@ -150,6 +224,61 @@ void hex_force_chunk(Model& m, const HexChunk& c, double dt, HexChunkResult& r, 
           hex_chunk_typed<false>(m, g, mat, c, dt, r, use_simd);
       },
       g.material);
+}
+
+void shell_force_chunk(Model& m, const ShellChunk& c, double dt, ShellChunkResult& r,
+                       bool use_simd) {
+  ShellGroup& g = m.shells[static_cast<std::size_t>(c.group)];
+  ShellControl ctl = g.control;
+  ctl.dt = dt;
+  std::visit(
+      [&](const auto& mat) {
+        using Mat = std::decay_t<decltype(mat)>;
+        if constexpr (kShellMaterial<Mat>)  // (the builder admits no other material)
+          scan_chunk(
+              c.begin, c.end, use_simd,
+              [&](auto tag, std::size_t e, auto& dte, auto& area) BLUNT_LAMBDA_INLINE {
+                shell_lanes<decltype(tag)>(m, g, mat, ctl, e, dte, area);
+              },
+              r.dt_min, r.bad, r.bad_area);
+      },
+      g.material);
+}
+
+void rot_integrate_chunk(Model& m, std::size_t chunk, double dt_prev, double dt_next,
+                         RotChunkResult& r) {
+  RotationStore& rs = m.rot;
+  const std::size_t b = chunk * Model::kRotChunk;
+  const std::size_t e = std::min(b + Model::kRotChunk, rs.size());
+  const std::int32_t* ptr = rs.corner_ptr.data();
+  const std::int32_t* idx = rs.corner_index.data();
+  const double dt_mid = 0.5 * (dt_prev + dt_next);
+  double ke = 0.0;
+  for (std::size_t d = b; d < e; ++d) {
+    double mx = 0.0, my = 0.0, mz = 0.0;
+    for (std::int32_t j = ptr[d]; j < ptr[d + 1]; ++j) {  // why: fixed order, no atomics
+      const std::int32_t k = idx[j];
+      mx += rs.cmx[static_cast<std::size_t>(k)];
+      my += rs.cmy[static_cast<std::size_t>(k)];
+      mz += rs.cmz[static_cast<std::size_t>(k)];
+    }
+    rs.mx[d] = mx;
+    rs.my[d] = my;
+    rs.mz[d] = mz;
+    const double h = dt_mid * rs.inv_inertia[d];
+    const double w0[3] = {rs.wx[d], rs.wy[d], rs.wz[d]};
+    double w1[3] = {w0[0] + h * mx, w0[1] + h * my, w0[2] + h * mz};
+    const std::uint8_t fixed = rs.fixed[d];
+    for (int a = 0; fixed != 0 && a < 3; ++a)
+      if ((fixed >> a) & 1u) w1[a] = 0.0;
+    ke += 0.25 * rs.inertia[d] *
+          (w0[0] * w0[0] + w0[1] * w0[1] + w0[2] * w0[2] + w1[0] * w1[0] + w1[1] * w1[1] +
+           w1[2] * w1[2]);
+    rs.wx[d] = w1[0];
+    rs.wy[d] = w1[1];
+    rs.wz[d] = w1[2];
+  }
+  r.kinetic = ke;
 }
 
 void node_assemble_chunk(Model& m, std::size_t chunk) {

@@ -41,6 +41,18 @@ void apply_velocity_bcs(Model& m) {
     if (n.bc[i] & kDofY) n.vy[i] = n.vpy[i];
     if (n.bc[i] & kDofZ) n.vz[i] = n.vpz[i];
   }
+  // fixed rotations of shell nodes (nodes in no shell have no rotational dofs)
+  RotationStore& r = m.rot;
+  for (const VelocityBC& bc : m.velocity_bcs)
+    for (std::int32_t i : bc.nodes) {
+      const int d = bc.rot_dofs != 0 ? r.find(i) : -1;
+      if (d < 0) continue;
+      const auto k = static_cast<std::size_t>(d);
+      r.fixed[k] |= bc.rot_dofs;
+      if (bc.rot_dofs & kDofX) r.wx[k] = 0.0;
+      if (bc.rot_dofs & kDofY) r.wy[k] = 0.0;
+      if (bc.rot_dofs & kDofZ) r.wz[k] = 0.0;
+    }
 }
 
 Solver::Solver(Model& model, Executor& exec, const SolverOptions& options)
@@ -52,6 +64,13 @@ Solver::Solver(Model& model, Executor& exec, const SolverOptions& options)
   hex_results_.resize(model_.hex_chunks.size());
   node_results_.resize(model_.num_node_chunks);
   chunk_energy_.resize(4 * model_.hex_chunks.size());
+  if (!model_.shell_chunks.empty()) {
+    pass_shell_ = exec_.pass_id("shell.internal_force");
+    pass_rot_ = exec_.pass_id("shell.rotations");
+    shell_results_.resize(model_.shell_chunks.size());
+    rot_results_.resize(model_.num_rot_chunks);
+    shell_energy_.resize(4 * model_.shell_chunks.size());
+  }
   if (model_.particles.size() > 0) {
     sph_ = std::make_unique<SphSystem>(model_.particles, model_.sph_materials, model_.sph_options);
     sph_->initialize(exec_);
@@ -197,16 +216,33 @@ void Solver::element_pass(double dt) {
   exec_.run(pass_hex_, model_.hex_chunks.size(), [&](std::size_t c) {
     hex_force_chunk(model_, model_.hex_chunks[c], dt, hex_results_[c]);
   });
+  if (pass_shell_ >= 0)
+    exec_.run(pass_shell_, model_.shell_chunks.size(), [&](std::size_t c) {
+      shell_force_chunk(model_, model_.shell_chunks[c], dt, shell_results_[c]);
+    });
 }
+
+namespace {
+// The smallest time step of each group from the chunks' results.
+template <class Chunks, class Results>
+std::vector<double> group_minima(std::size_t groups, const Chunks& chunks, const Results& results) {
+  std::vector<double> dt(groups, std::numeric_limits<double>::infinity());
+  for (std::size_t c = 0; c < results.size(); ++c) {
+    const auto g = static_cast<std::size_t>(chunks[c].group);
+    dt[g] = std::min(dt[g], results[c].dt_min);
+  }
+  return dt;
+}
+}  // namespace
 
 std::vector<double> Solver::element_time_steps() {
   element_pass(0.0);
-  std::vector<double> dt(model_.groups.size(), std::numeric_limits<double>::infinity());
-  for (std::size_t c = 0; c < hex_results_.size(); ++c) {
-    const auto g = static_cast<std::size_t>(model_.hex_chunks[c].group);
-    dt[g] = std::min(dt[g], hex_results_[c].dt_min);
-  }
-  return dt;
+  return group_minima(model_.groups.size(), model_.hex_chunks, hex_results_);
+}
+
+std::vector<double> Solver::shell_time_steps() {
+  element_pass(0.0);
+  return group_minima(model_.shells.size(), model_.shell_chunks, shell_results_);
 }
 
 void Solver::apply_velocity_targets(double t) {
@@ -215,6 +251,18 @@ void Solver::apply_velocity_targets(double t) {
     if (bc.ramp_time > 0.0) write_targets(model_, bc, ramp_factor(bc, t));
   exec_.add_time(pass_bc_,
                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+}
+
+void Solver::element_failure(const std::string& who, double size, const char* degenerate,
+                             const char* unit) const {
+  std::ostringstream s;
+  s << who;
+  if (!(size > 0.0))
+    s << " " << degenerate << size << unit;
+  else
+    s << " has a non-finite or non-positive time step (NaN in its nodes or state)";
+  s << " at cycle " << cycle_ << ", time " << t_ << " s";
+  throw SolverFailure(s.str(), cycle_, t_);
 }
 
 void Solver::step() {
@@ -233,18 +281,24 @@ void Solver::step() {
     const HexChunkResult& r = hex_results_[c];
     if (r.bad >= 0) {
       const HexChunk& ch = model_.hex_chunks[c];
-      std::ostringstream s;
-      s << model_.describe_element(ch.group, static_cast<std::size_t>(r.bad));
-      if (!(r.bad_volume > 0.0))
-        s << " is inverted or degenerate (volume " << r.bad_volume << " m^3)";
-      else
-        s << " has a non-finite or non-positive time step (NaN in its nodes or state)";
-      s << " at cycle " << cycle_ << ", time " << t_ << " s";
-      throw SolverFailure(s.str(), cycle_, t_);
+      element_failure(model_.describe_element(ch.group, static_cast<std::size_t>(r.bad)),
+                      r.bad_volume, "is inverted or degenerate (volume ", " m^3)");
     }
     if (r.dt_min < dt_min) {
       dt_min = r.dt_min;
       dt_chunk = static_cast<int>(c);
+    }
+  }
+  int shell_part = -1;  // the shell part that limits the step, if a shell does
+  for (std::size_t c = 0; c < shell_results_.size(); ++c) {
+    const ShellChunkResult& r = shell_results_[c];
+    const ShellChunk& ch = model_.shell_chunks[c];
+    if (r.bad >= 0)
+      element_failure(model_.describe_shell(ch.group, static_cast<std::size_t>(r.bad)),
+                      r.bad_area, "is degenerate (area ", " m^2)");
+    if (r.dt_min < dt_min) {
+      dt_min = r.dt_min;
+      shell_part = model_.shells[static_cast<std::size_t>(ch.group)].part;
     }
   }
   // 2b. SPH particles: forces at t_n and their time step (with its own Courant factor)
@@ -261,6 +315,7 @@ void Solver::step() {
                                        model_.hex_chunks[static_cast<std::size_t>(dt_chunk)].group)]
                                    .part
                              : -1;
+  if (shell_part >= 0 && dt_chunk != -2) dt_part_ = shell_part;
   // 3. next step
   double dt = opt_.dt_fixed > 0.0 ? opt_.dt_fixed : dt_stable_;
   if (!(dt > 0.0) || !std::isfinite(dt)) {
@@ -293,6 +348,10 @@ void Solver::step() {
       node_integrate_chunk(model_, c, dt_prev_, dt_next_, node_results_[c]);
     });
   }
+  if (pass_rot_ >= 0)  // the shells' rotational dofs
+    exec_.run(pass_rot_, model_.num_rot_chunks, [&](std::size_t c) {
+      rot_integrate_chunk(model_, c, dt_prev_, dt_next_, rot_results_[c]);
+    });
   if (sph_) sph_->integrate(exec_, dt_prev_, dt_next_);
   double ke = 0.0, wb = 0.0, wa = 0.0;
   for (const NodeChunkResult& r : node_results_) {  // why: fixed-order sum
@@ -300,6 +359,7 @@ void Solver::step() {
     wb += r.w_before;
     wa += r.w_after;
   }
+  for (const RotChunkResult& r : rot_results_) ke += r.kinetic;
   double wcb = wc_before_, wca = 0.0;
   if (!model_.rigid_bodies.empty())  // before the ties: a rigid part may hold tie masters
     rigid_bodies_integrate(model_, dt_prev_, dt_next_, ke, wcb, wca);
@@ -324,35 +384,61 @@ bool Solver::finished() const {
   return started_ && t_ >= opt_.t_end;
 }
 
+namespace {
+// The energy partial sums of the elements [b, e) of a group, in a fixed order: internal,
+// hourglass, and the eroded elements' (frozen) internal energy and count (dead(i): eroded;
+// looked at only when the material erodes).
+template <class Dead>
+void energy_partials(std::size_t b, std::size_t e, const AlignedVector<double>& e_int,
+                     const AlignedVector<double>& e_hg, bool erodes, const Dead& dead,
+                     double* out) {
+  double ei = 0.0, eh = 0.0, ee = 0.0, ne = 0.0;
+  for (std::size_t i = b; i < e; ++i) {
+    ei += e_int[i];
+    eh += e_hg[i];
+  }
+  if (erodes) {
+    for (std::size_t i = b; i < e; ++i)
+      if (dead(i)) {
+        ee += e_int[i];
+        ne += 1.0;
+      }
+  }
+  out[0] = ei;
+  out[1] = eh;
+  out[2] = ee;
+  out[3] = ne;
+}
+}  // namespace
+
 EnergyBalance Solver::energy() {
   exec_.run(pass_energy_, model_.hex_chunks.size(), [&](std::size_t c) {
     const HexChunk& ch = model_.hex_chunks[c];
     const HexGroup& g = model_.groups[static_cast<std::size_t>(ch.group)];
-    double ei = 0.0, eh = 0.0, ee = 0.0, ne = 0.0;
-    for (std::size_t e = ch.begin; e < ch.end; ++e) {
-      ei += g.e_int[e];
-      eh += g.e_hg[e];
-    }
-    if (g.alive_state >= 0) {  // eroded elements: their (frozen) internal energy and count
-      for (std::size_t e = ch.begin; e < ch.end; ++e)
-        if (g.state(g.alive_state, e) == 0.0) {
-          ee += g.e_int[e];
-          ne += 1.0;
-        }
-    }
-    chunk_energy_[4 * c] = ei;
-    chunk_energy_[4 * c + 1] = eh;
-    chunk_energy_[4 * c + 2] = ee;
-    chunk_energy_[4 * c + 3] = ne;
+    energy_partials(
+        ch.begin, ch.end, g.e_int, g.e_hg, g.alive_state >= 0,
+        [&](std::size_t i) { return g.state(g.alive_state, i) == 0.0; }, &chunk_energy_[4 * c]);
   });
+  if (pass_shell_ >= 0)
+    exec_.run(pass_energy_, model_.shell_chunks.size(), [&](std::size_t c) {
+      const ShellChunk& ch = model_.shell_chunks[c];
+      const ShellGroup& g = model_.shells[static_cast<std::size_t>(ch.group)];
+      energy_partials(
+          ch.begin, ch.end, g.e_int, g.e_hg, g.control.layout.alive >= 0,
+          [&](std::size_t i) { return !g.alive(i); }, &shell_energy_[4 * c]);
+    });
   EnergyBalance b;
   double ne = 0.0;
-  for (std::size_t c = 0; c < model_.hex_chunks.size(); ++c) {  // why: fixed-order sums
-    b.internal += chunk_energy_[4 * c];
-    b.hourglass += chunk_energy_[4 * c + 1];
-    b.eroded += chunk_energy_[4 * c + 2];
-    ne += chunk_energy_[4 * c + 3];
-  }
+  auto add = [&](const std::vector<double>& partials) {  // why: fixed-order sums
+    for (std::size_t c = 0; c < partials.size() / 4; ++c) {
+      b.internal += partials[4 * c];
+      b.hourglass += partials[4 * c + 1];
+      b.eroded += partials[4 * c + 2];
+      ne += partials[4 * c + 3];
+    }
+  };
+  add(chunk_energy_);  // the hexahedra, then the shells
+  add(shell_energy_);
   b.num_eroded = static_cast<std::int64_t>(ne);
   b.kinetic = kinetic_n_;
   b.external_work = w_n_;

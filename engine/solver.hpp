@@ -5,17 +5,22 @@
 //   2. failure check: an inverted/degenerate element or a non-finite value stops the run
 //   3. dt_{n+1/2} = safety * min(element estimates) (or the fixed step), clipped to end on t_end
 //   4. prescribed-velocity targets at t_{n+1/2}
+//   1c. shell.internal_force (models with shells): the shells' stresses, corner forces and
+//       moments, time steps (kernels/shell4.hpp), merged into the minimum
 //   1b. SPH particles (engine/sph.hpp): density, stress and forces at t_n, their time step
 //       merged with the elements'
 //   5. node.assemble+integrate, per node chunk: f_n = sum of corner forces in a fixed order, then
 //      v_{n+1/2} = v_{n-1/2} + dt_mid f_n / m, constrained dofs prescribed (reactions r_n),
 //      x_{n+1} = x_n + dt_{n+1/2} v_{n+1/2}; kinetic energy and reaction work
+//   5b. shell.rotations (models with shells): M_n = sum of the corner moments in a fixed order,
+//      w_{n+1/2} = w_{n-1/2} + dt_mid M_n / I; their kinetic energy joins the nodes'.
 // After step() the solver reports the state at t_n: time(), energy(), reactions, stresses.
 // The next step() first moves to t_{n+1}.
 #pragma once
 
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "engine/contact.hpp"
@@ -78,7 +83,7 @@ class Solver {
   double dt() const { return dt_next_; }           // dt_{n+1/2}, s
   double dt_prev() const { return dt_prev_; }      // dt_{n-1/2}, s
   double dt_stable() const { return dt_stable_; }  // safety * min element estimate, s
-  int dt_limiting_part() const { return dt_part_; }  // part index; -2: the SPH particles
+  int dt_limiting_part() const { return dt_part_; }  // part index (hex or shell); -2: SPH
   const Model& model() const { return model_; }
   Model& model() { return model_; }
   const SolverOptions& options() const { return opt_; }
@@ -96,6 +101,8 @@ class Solver {
   // Runs the element pass at the current state with dt = 0 (no state change) and returns the
   // stable time step per group (without the safety factor), s.
   std::vector<double> element_time_steps();
+  // The same per shell group (Model::shells).
+  std::vector<double> shell_time_steps();
 
   // The SPH particles (nullptr without particles) and their diagnostics at t_n.
   const SphSystem* sph() const { return sph_.get(); }
@@ -112,6 +119,9 @@ class Solver {
 
  private:
   void element_pass(double dt);
+  // Throws the SolverFailure of a failed element ("who is degenerate (size unit)" or a bad step).
+  [[noreturn]] void element_failure(const std::string& who, double size, const char* degenerate,
+                                    const char* unit) const;
   void apply_velocity_targets(double t);
 
   Model& model_;
@@ -121,6 +131,10 @@ class Solver {
   std::vector<HexChunkResult> hex_results_;
   std::vector<NodeChunkResult> node_results_;
   std::vector<double> chunk_energy_;
+  int pass_shell_ = -1, pass_rot_ = -1;  // shells only
+  std::vector<ShellChunkResult> shell_results_;
+  std::vector<RotChunkResult> rot_results_;
+  std::vector<double> shell_energy_;
   double t_ = 0.0;
   double dt_prev_ = 0.0, dt_next_ = 0.0, dt_stable_ = 0.0;
   int dt_part_ = -1;

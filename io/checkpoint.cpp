@@ -75,6 +75,35 @@ auto hex_arrays(G& g) {
   return a;
 }
 
+template <class G>
+auto shell_arrays(G& g) {
+  return std::array{std::pair{"state", &g.state}, std::pair{"e_int", &g.e_int},
+                    std::pair{"e_hg", &g.e_hg},   std::pair{"mass", &g.mass},
+                    std::pair{"area", &g.area},   std::pair{"area0", &g.area0}};
+}
+
+template <class R>
+auto rotation_arrays(R& r) {
+  return std::array{std::pair{"wx", &r.wx}, std::pair{"wy", &r.wy}, std::pair{"wz", &r.wz},
+                    std::pair{"mx", &r.mx}, std::pair{"my", &r.my}, std::pair{"mz", &r.mz},
+                    std::pair{"inertia", &r.inertia}, std::pair{"inv_inertia", &r.inv_inertia}};
+}
+
+// A new group for an element group (hexahedra or shells): its attributes, ids, connectivity.
+template <class G>
+Group element_group(const Group& f, const std::string& path, const Model& m, const G& g,
+                    int state_count) {
+  Group out = f.create_group(path);
+  out.set_attr("part", g.part);
+  out.set_attr("part_name", m.registry.parts[static_cast<std::size_t>(g.part)].name);
+  out.set_attr("num_elem", static_cast<std::int64_t>(g.num_elem));
+  out.set_attr("num_pad", static_cast<std::int64_t>(g.num_pad));
+  out.set_attr("state_count", state_count);
+  put(out, "ext_id", g.ext_id);
+  for (std::size_t k = 0; k < g.conn.size(); ++k) put(out, "conn_" + std::to_string(k), g.conn[k]);
+  return out;
+}
+
 void write_solver_state(const Group& g, const SolverState& s) {
   g.set_attr("time", s.t);
   g.set_attr("dt_prev", s.dt_prev);
@@ -292,6 +321,7 @@ void write_checkpoint(const std::string& path, Solver& s, const HistoryRecorder*
     f.set_attr("num_rigid_contacts", static_cast<std::int64_t>(m.contacts.size()));
     f.set_attr("num_surface_contacts", static_cast<std::int64_t>(m.surface_contacts.size()));
     f.set_attr("num_ties", static_cast<std::int64_t>(m.ties.size()));
+    f.set_attr("num_shell_groups", static_cast<std::int64_t>(m.shells.size()));
     for (const auto& [k, v] : meta.attrs) f.set_attr(k, v);
     // (a dataset, not an attribute: attributes are limited to 64 KiB, a scene with an inline
     // mesh is not)
@@ -311,15 +341,20 @@ void write_checkpoint(const std::string& path, Solver& s, const HistoryRecorder*
 
     for (std::size_t gi = 0; gi < m.groups.size(); ++gi) {
       const HexGroup& g = m.groups[gi];
-      const Group hg = f.create_group("hex/" + numbered(gi));
-      hg.set_attr("part", g.part);
-      hg.set_attr("part_name", m.registry.parts[static_cast<std::size_t>(g.part)].name);
-      hg.set_attr("num_elem", static_cast<std::int64_t>(g.num_elem));
-      hg.set_attr("num_pad", static_cast<std::int64_t>(g.num_pad));
-      hg.set_attr("state_count", g.state_count);
-      put(hg, "ext_id", g.ext_id);
-      for (std::size_t k = 0; k < 8; ++k) put(hg, "conn_" + std::to_string(k), g.conn[k]);
+      const Group hg = element_group(f, "hex/" + numbered(gi), m, g, g.state_count);
       for (const auto& [name, a] : hex_arrays(g)) put(hg, name, *a);
+    }
+
+    for (std::size_t gi = 0; gi < m.shells.size(); ++gi) {
+      const ShellGroup& g = m.shells[gi];
+      const Group sg = element_group(f, "shell/" + numbered(gi), m, g, g.control.layout.count);
+      for (const auto& [name, a] : shell_arrays(g)) put(sg, name, *a);
+    }
+    if (m.rot.size() > 0) {
+      const Group rg = f.create_group("rotations");
+      put(rg, "node", m.rot.node);
+      put(rg, "fixed", m.rot.fixed);
+      for (const auto& [name, a] : rotation_arrays(m.rot)) put(rg, name, *a);
     }
 
     if (m.particles.size() > 0) {
@@ -433,23 +468,41 @@ CheckpointMeta read_checkpoint(const std::string& path, Solver& s, HistoryRecord
   r.expect_count(f, "num_rigid_contacts", m.contacts.size());
   r.expect_count(f, "num_surface_contacts", m.surface_contacts.size());
   r.expect_count(f, "num_ties", m.ties.size());
+  if (!m.shells.empty() || f.has_attr("num_shell_groups"))  // (checkpoints before shells)
+    r.expect_count(f, "num_shell_groups", m.shells.size());
   const Group nodes = f.open_group("nodes");
   r.expect_equal(nodes, "ext_id", m.nodes.ext_id, "node ids");
-  std::vector<Group> hex;
+  // an element group (hexahedra or shells) of the same part, state size, ids and connectivity
+  auto open_checked = [&](const std::string& group, const std::string& what, std::size_t gi,
+                          int part_index, std::size_t state_count, const auto& ids,
+                          const auto& conn, const std::string& ids_what) {
+    Group g = f.open_group(group);
+    const std::string part = m.registry.parts[static_cast<std::size_t>(part_index)].name;
+    if (g.attr_string("part_name") != part)
+      r.fail(what + " group " + std::to_string(gi) + " is of part '" + g.attr_string("part_name") +
+             "' in the checkpoint, '" + part + "' in the scene's model");
+    r.expect_count(g, "state_count", state_count);
+    r.expect_equal(g, "ext_id", ids, ids_what + " of part '" + part + "'");
+    for (std::size_t k = 0; k < conn.size(); ++k)
+      r.expect_equal(g, "conn_" + std::to_string(k), conn[k],
+                     "connectivity of part '" + part + "'");
+    return g;
+  };
+  std::vector<Group> hex, shell;
   for (std::size_t gi = 0; gi < m.groups.size(); ++gi) {
     const HexGroup& g = m.groups[gi];
-    hex.push_back(f.open_group("hex/" + numbered(gi)));
-    const std::string part = m.registry.parts[static_cast<std::size_t>(g.part)].name;
-    if (hex.back().attr_string("part_name") != part)
-      r.fail("element group " + std::to_string(gi) + " is of part '" +
-             hex.back().attr_string("part_name") + "' in the checkpoint, '" + part +
-             "' in the scene's model");
-    r.expect_count(hex.back(), "state_count", static_cast<std::size_t>(g.state_count));
-    r.expect_equal(hex.back(), "ext_id", g.ext_id, "element ids of part '" + part + "'");
-    for (std::size_t k = 0; k < 8; ++k)
-      r.expect_equal(hex.back(), "conn_" + std::to_string(k), g.conn[k],
-                     "connectivity of part '" + part + "'");
+    hex.push_back(open_checked("hex/" + numbered(gi), "element", gi, g.part,
+                               static_cast<std::size_t>(g.state_count), g.ext_id, g.conn,
+                               "element ids"));
   }
+  for (std::size_t gi = 0; gi < m.shells.size(); ++gi) {
+    const ShellGroup& g = m.shells[gi];
+    shell.push_back(open_checked("shell/" + numbered(gi), "shell", gi, g.part,
+                                 static_cast<std::size_t>(g.control.layout.count), g.ext_id, g.conn,
+                                 "shell ids"));
+  }
+  if (m.rot.size() > 0)
+    r.expect_equal(f.open_group("rotations"), "node", m.rot.node, "rotational dofs' nodes");
   if (m.particles.size() > 0) {  // the same particles, possibly in another order (cell sort)
     auto a = r.read_any<std::int64_t>(f.open_group("particles"), "ext_id");
     auto b = m.particles.ext_id;
@@ -485,6 +538,13 @@ CheckpointMeta read_checkpoint(const std::string& path, Solver& s, HistoryRecord
   for (const auto& [name, a] : node_arrays(m.nodes)) r.get(nodes, name, *a);
   for (std::size_t gi = 0; gi < m.groups.size(); ++gi)
     for (const auto& [name, a] : hex_arrays(m.groups[gi])) r.get(hex[gi], name, *a);
+  for (std::size_t gi = 0; gi < m.shells.size(); ++gi)
+    for (const auto& [name, a] : shell_arrays(m.shells[gi])) r.get(shell[gi], name, *a);
+  if (m.rot.size() > 0) {
+    const Group rg = f.open_group("rotations");
+    r.get(rg, "fixed", m.rot.fixed);
+    for (const auto& [name, a] : rotation_arrays(m.rot)) r.get(rg, name, *a);
+  }
   if (m.particles.size() > 0) {
     ParticleStore& ps = m.particles;
     const Group pg = f.open_group("particles");

@@ -7,8 +7,8 @@
 //                          cycle, scene_file, scene_hash (FNV-1a 64 of the scene text, hex),
 //                          counts (num_nodes, num_elements, num_groups, num_particles,
 //                          num_rigid_bodies, num_rigid_contacts, num_surface_contacts,
-//                          num_ties), the caller's string attributes (blunt_version,
-//                          git_revision, machine, threads)
+//                          num_ties, num_shell_groups), the caller's string attributes
+//                          (blunt_version, git_revision, machine, threads)
 //   /scene/text            uint8, the scene file as read (restart compares it byte for byte)
 //   /run                   attributes next_history, next_checkpoint [s]: the run driver's
 //                          schedule (io/run.hpp)
@@ -23,6 +23,12 @@
 //                          e_hg, mass, vol, vol0 [num_pad], mat_state [state_count num_pad]
 //                          (the AoSoA layout of HexGroup::mat_state: plastic strain, Prony
 //                          internal variables, the alive flag of eroded elements, ...)
+//   /shell/NNNN            one group per shell group (attributes part, part_name, num_elem,
+//                          num_pad, state_count): ext_id, conn_0..3, state [state_count num_pad]
+//                          (ShellGroup::state: stresses per point, plastic strain, alive,
+//                          hourglass), e_int, e_hg, mass, area, area0
+//   /rotations             the shells' rotational dofs: node int32 (checked), fixed uint8, wx wy
+//                          wz mx my mz inertia inv_inertia
 //   /particles             ext_id int64, material int32 and the 23 ParticleStore arrays
 //                          (x y z vx vy vz fx fy fz mass rho rho0 drho h p sxx syy szz sxy syz
 //                          szx e de), in the store's current order; pcx pcy pcz (contact force)

@@ -13,6 +13,7 @@
 
 #include "engine/error.hpp"
 #include "io/h5.hpp"
+#include "engine/shells.hpp"
 #include "io/history_csv.hpp"
 #include "kernels/tensor.hpp"
 
@@ -55,6 +56,52 @@ h5::Dataset put(const h5::Group& g, const std::string& name, const std::vector<d
   return d;
 }
 
+// The nodes' positions of a frame as an XDMF geometry, and their attributes (the hex and shell
+// grids share them).
+std::string node_geometry(std::size_t nn, const std::string& frame) {
+  return fmt::format("        <Geometry GeometryType=\"XYZ\">\n          {}\n        </Geometry>\n",
+                     data_item(nn, 3, "Float", 8, frame, "/nodes/xyz"));
+}
+std::string node_attributes(std::size_t nn, const std::string& mesh, const std::string& frame) {
+  return attribute("node_id", "Scalar", "Node",
+                   data_item(nn, 0, "Int", 8, mesh, "/nodes/node_id")) +
+         attribute("displacement", "Vector", "Node",
+                   data_item(nn, 3, "Float", 8, frame, "/nodes/displacement")) +
+         attribute("velocity", "Vector", "Node",
+                   data_item(nn, 3, "Float", 8, frame, "/nodes/velocity"));
+}
+
+// The XDMF grid of the hex or shell cells (group /NAME of mesh.h5 and the frame): topology,
+// the shared node geometry, the cell data and the node data.
+std::string cell_grid(const std::string& name, const char* topology, int per_cell, std::size_t ne,
+                      std::size_t nn, bool plastic, bool thickness, const std::string& mesh,
+                      const std::string& frame) {
+  const std::string g = "/" + name + "/";
+  std::string s = "      <Grid Name=\"" + name + "\" GridType=\"Uniform\">\n";
+  s += fmt::format(
+      "        <Topology TopologyType=\"{}\" NumberOfElements=\"{}\" "
+      "NodesPerElement=\"{}\">\n          {}\n        </Topology>\n",
+      topology, ne, per_cell,
+      data_item(ne, static_cast<std::size_t>(per_cell), "Int", 4, mesh, g + "connectivity"));
+  s += node_geometry(nn, frame);
+  s += attribute("part", "Scalar", "Cell", data_item(ne, 0, "Int", 4, mesh, g + "part"));
+  s +=
+      attribute("element_id", "Scalar", "Cell", data_item(ne, 0, "Int", 8, mesh, g + "element_id"));
+  if (thickness)
+    s += attribute("thickness", "Scalar", "Cell",
+                   data_item(ne, 0, "Float", 8, mesh, g + "thickness"));
+  s += attribute("stress", "Tensor6", "Cell", data_item(ne, 6, "Float", 8, frame, g + "stress"));
+  s += attribute("von_mises", "Scalar", "Cell",
+                 data_item(ne, 0, "Float", 8, frame, g + "von_mises"));
+  if (plastic)
+    s += attribute("plastic_strain", "Scalar", "Cell",
+                   data_item(ne, 0, "Float", 8, frame, g + "plastic_strain"));
+  s += attribute("eroded", "Scalar", "Cell", data_item(ne, 0, "UChar", 1, frame, g + "eroded"));
+  s += node_attributes(nn, mesh, frame);
+  s += "      </Grid>\n";
+  return s;
+}
+
 }  // namespace
 
 // ---- selection ----------------------------------------------------------------------------------
@@ -84,13 +131,23 @@ FieldWriter::FieldWriter(const Model& model, FieldOptions opt) : opt_(std::move(
       for (std::size_t e = 0; e < g.num_elem; ++e)
         node_local_[static_cast<std::size_t>(g.conn[static_cast<std::size_t>(k)][e])] = 0;
   }
+  for (std::size_t gi = 0; gi < model.shells.size(); ++gi) {
+    const ShellGroup& g = model.shells[gi];
+    if (!want[static_cast<std::size_t>(g.part)] || g.num_elem == 0) continue;
+    shell_groups_.push_back(static_cast<int>(gi));
+    num_shells_ += g.num_elem;
+    shell_plastic_ = shell_plastic_ || g.control.layout.eps >= 0;
+    for (std::size_t k = 0; k < 4; ++k)
+      for (std::size_t e = 0; e < g.num_elem; ++e)
+        node_local_[static_cast<std::size_t>(g.conn[k][e])] = 0;
+  }
   for (std::size_t i = 0; i < node_local_.size(); ++i)
     if (node_local_[i] == 0) {
       node_local_[i] = static_cast<std::int32_t>(node_index_.size());
       node_index_.push_back(static_cast<std::int32_t>(i));
     }
   num_particles_ = opt_.particles ? model.particles.size() : 0;
-  if (num_cells_ == 0 && num_particles_ == 0)
+  if (num_cells_ == 0 && num_shells_ == 0 && num_particles_ == 0)
     throw InputError(
         "field output: nothing to write (no elements in the chosen parts and no "
         "particles)");
@@ -102,6 +159,12 @@ FieldWriter::FieldWriter(const Model& model, FieldOptions opt) : opt_(std::move(
   vm_.resize(n);
   eps_p_.resize(has_plastic_ ? n : 0);
   eroded_.resize(n);
+  sstress_.resize(6 * num_shells_);
+  svm_.resize(num_shells_);
+  seps_.resize(shell_plastic_ ? num_shells_ : 0);
+  seroded_.resize(num_shells_);
+  if (num_shells_ > 0)
+    for (auto* v : {&spx_, &spy_, &spz_}) v->assign(model.num_nodes(), 0.0);
 }
 
 std::string FieldWriter::xmf_path() const {
@@ -141,6 +204,34 @@ void FieldWriter::gather_cells(const Model& m) {
       vm_[c] = std::sqrt(std::max(von_mises_sq(s), 0.0));
       if (has_plastic_) eps_p_[c] = plastic ? g.state(kJcPlasticStrain, e) : 0.0;
       eroded_[c] = g.alive_state >= 0 && g.state(g.alive_state, e) == 0.0 ? 1 : 0;
+    }
+  }
+}
+
+void FieldWriter::gather_shells(const Model& m) {
+  if (num_shells_ == 0) return;
+  // the frames from the positions being written (xyz_, by output node)
+  std::vector<double>&px = spx_, &py = spy_, &pz = spz_;
+  for (std::size_t j = 0; j < node_index_.size(); ++j) {
+    const auto i = static_cast<std::size_t>(node_index_[j]);
+    px[i] = xyz_[3 * j];
+    py[i] = xyz_[3 * j + 1];
+    pz[i] = xyz_[3 * j + 2];
+  }
+  std::size_t c = 0;
+  for (int gi : shell_groups_) {
+    const ShellGroup& g = m.shells[static_cast<std::size_t>(gi)];
+    for (std::size_t e = 0; e < g.num_elem; ++e, ++c) {
+      const ShellFrame<double> f = shell_frame_at(g, e, px.data(), py.data(), pz.data());
+      const Sym6<double> mean = shell_stress_global(g, e, -1, f);
+      const double* sv = &mean.xx;
+      for (std::size_t k = 0; k < 6; ++k) sstress_[6 * c + k] = sv[k];
+      double vm = 0.0;
+      for (int k = 0; k < g.control.nip; ++k)
+        vm = std::max(vm, von_mises_sq(shell_stress_global(g, e, k, f)));
+      svm_[c] = std::sqrt(vm);
+      if (shell_plastic_) seps_[c] = shell_max_plastic_strain(g, e);
+      seroded_[c] = g.alive(e) ? 0 : 1;
     }
   }
 }
@@ -194,6 +285,7 @@ void FieldWriter::write(const Solver& s) {
     }
   }
   gather_cells(m);
+  gather_shells(m);
   gather_particles(m, &s);
   if (!mesh_written_) write_mesh(m);
   write_frame_file(s.time(), s.cycle());
@@ -213,6 +305,7 @@ void FieldWriter::write(const Model& m, double time, std::int64_t cycle) {
     }
   }
   gather_cells(m);
+  gather_shells(m);
   gather_particles(m, nullptr);
   if (!mesh_written_) write_mesh(m);
   write_frame_file(time, cycle);
@@ -277,6 +370,27 @@ void FieldWriter::write_mesh(const Model& m) {
     const h5::Group sph = f.create_group("sph");
     sph.write<std::int32_t>("connectivity", std::span<const std::int32_t>(pconn), mesh_particles_,
                             1);
+    if (num_shells_ > 0) {
+      std::vector<std::int32_t> sconn, spart;
+      std::vector<std::int64_t> sid;
+      std::vector<double> sthick;
+      for (int gi : shell_groups_) {
+        const ShellGroup& g = m.shells[static_cast<std::size_t>(gi)];
+        for (std::size_t e = 0; e < g.num_elem; ++e) {
+          for (std::size_t k = 0; k < 4; ++k)
+            sconn.push_back(node_local_[static_cast<std::size_t>(g.conn[k][e])]);
+          spart.push_back(g.part);
+          sid.push_back(g.ext_id[e]);
+          sthick.push_back(g.control.thickness);
+        }
+      }
+      const h5::Group sh = f.create_group("shell");
+      sh.set_attr("part_names", part_names);
+      sh.write<std::int32_t>("connectivity", std::span<const std::int32_t>(sconn), num_shells_, 4);
+      sh.write<std::int32_t>("part", spart);
+      sh.write<std::int64_t>("element_id", sid);
+      sh.write<double>("thickness", sthick).set_attr("unit", "m");
+    }
   });
   mesh_written_ = true;
 }
@@ -301,6 +415,13 @@ void FieldWriter::write_frame_file(double time, std::int64_t cycle) {
     put(hex, "von_mises", vm_, 0, "Pa", opt);
     if (has_plastic_) put(hex, "plastic_strain", eps_p_, 0, "1", opt);
     hex.write<std::uint8_t>("eroded", eroded_, opt).set_attr("unit", "1");
+    if (num_shells_ > 0) {
+      const h5::Group sh = f.create_group("shell");
+      put(sh, "stress", sstress_, 6, "Pa", opt).set_attr("components", "xx yy zz xy yz zx");
+      put(sh, "von_mises", svm_, 0, "Pa", opt);
+      if (shell_plastic_) put(sh, "plastic_strain", seps_, 0, "1", opt);
+      sh.write<std::uint8_t>("eroded", seroded_, opt).set_attr("unit", "1");
+    }
     const h5::Group sph = f.create_group("sph");
     put(sph, "xyz", pxyz_, 3, "m", opt);
     put(sph, "velocity", pvel_, 3, "m/s", opt);
@@ -334,31 +455,9 @@ std::string FieldWriter::frame_xml(std::size_t k) const {
       "    <Grid Name=\"frame_{:06d}\" GridType=\"Collection\" CollectionType=\"Spatial\">\n"
       "      <Time Value=\"{:.17g}\"/>\n",
       k, frames_[k].time);
-  if (ne > 0) {
-    s += "      <Grid Name=\"hex\" GridType=\"Uniform\">\n";
-    s += fmt::format(
-        "        <Topology TopologyType=\"Hexahedron\" NumberOfElements=\"{}\" "
-        "NodesPerElement=\"8\">\n          {}\n        </Topology>\n",
-        ne, data_item(ne, 8, "Int", 4, mesh, "/hex/connectivity"));
-    s += fmt::format("        <Geometry GeometryType=\"XYZ\">\n          {}\n        </Geometry>\n",
-                     data_item(nn, 3, "Float", 8, frame, "/nodes/xyz"));
-    s += attribute("part", "Scalar", "Cell", data_item(ne, 0, "Int", 4, mesh, "/hex/part"));
-    s += attribute("element_id", "Scalar", "Cell",
-                   data_item(ne, 0, "Int", 8, mesh, "/hex/element_id"));
-    s += attribute("stress", "Tensor6", "Cell", data_item(ne, 6, "Float", 8, frame, "/hex/stress"));
-    s += attribute("von_mises", "Scalar", "Cell",
-                   data_item(ne, 0, "Float", 8, frame, "/hex/von_mises"));
-    if (has_plastic_)
-      s += attribute("plastic_strain", "Scalar", "Cell",
-                     data_item(ne, 0, "Float", 8, frame, "/hex/plastic_strain"));
-    s += attribute("eroded", "Scalar", "Cell", data_item(ne, 0, "UChar", 1, frame, "/hex/eroded"));
-    s += attribute("node_id", "Scalar", "Node", data_item(nn, 0, "Int", 8, mesh, "/nodes/node_id"));
-    s += attribute("displacement", "Vector", "Node",
-                   data_item(nn, 3, "Float", 8, frame, "/nodes/displacement"));
-    s += attribute("velocity", "Vector", "Node",
-                   data_item(nn, 3, "Float", 8, frame, "/nodes/velocity"));
-    s += "      </Grid>\n";
-  }
+  if (ne > 0) s += cell_grid("hex", "Hexahedron", 8, ne, nn, has_plastic_, false, mesh, frame);
+  if (num_shells_ > 0)
+    s += cell_grid("shell", "Quadrilateral", 4, num_shells_, nn, shell_plastic_, true, mesh, frame);
   if (np > 0) {
     const std::string& conn_file = np == mesh_particles_ ? mesh : frame;
     s += "      <Grid Name=\"sph\" GridType=\"Uniform\">\n";

@@ -3,7 +3,8 @@
 //
 // Layout, for FieldOptions{dir = D, name = N}:
 //   D/N.xmf               the series (XDMF 3): a temporal collection of frames, each a spatial
-//                         collection of the hex grid ("hex", Hexahedron) and the SPH particles
+//                         collection of the hex grid ("hex", Hexahedron), the shell grid
+//                         ("shell", Quadrilateral, when the model has shells) and the SPH particles
 //                         ("sph", Polyvertex with explicit N x 1 connectivity: without it
 //                         ParaView draws no particles); HDF5 paths relative to D.
 //   D/N/mesh.h5           written once: what does not change during a run
@@ -14,6 +15,8 @@
 //     /nodes/node_id      [M] int64, stable external node ids
 //     /nodes/xyz0         [M, 3] float64, initial positions, m
 //     /sph/connectivity   [P, 1] int32, 0..P-1
+//     /shell/connectivity [S, 4] int32 (only with shells; kernels/shell4.hpp node order = VTK's
+//                         quad), /shell/part [S], /shell/element_id [S], /shell/thickness [S] m
 //   D/N/frame_000000.h5   one per frame (attributes time [s], cycle, frame)
 //     /nodes/xyz          [M, 3] positions at t_n, m
 //     /nodes/displacement [M, 3] x_n - x0, m
@@ -24,6 +27,12 @@
 //     /hex/plastic_strain [E] equivalent plastic strain (Johnson-Cook parts; 0 elsewhere), only
 //                         when a written part has a plastic material
 //     /hex/eroded         [E] uint8, 1 once eroded (topology is fixed: filter on this)
+//     /shell/stress       [S, 6] the shell's stress averaged through the thickness (membrane
+//                         stress N / t, with the transverse shear), global components, Pa
+//     /shell/von_mises    [S] the largest von Mises stress of the shell's points (its surfaces
+//                         in bending), Pa; /shell/plastic_strain [S] the largest plastic strain
+//                         of its points (only when a written shell part is plastic);
+//                         /shell/eroded [S] uint8
 //     /sph/xyz, /sph/velocity [P, 3]; /sph/density [P] kg/m^3; /sph/pressure [P] Pa;
 //     /sph/particle_id [P] int64 (particles are reordered during a run; the id follows them);
 //     /sph/material [P] int32
@@ -36,8 +45,8 @@
 // SWMR in ParaView's reader): a crash can leave the whole file unreadable. Per-frame files also
 // let ParaView read the series while the run goes on, and a frame be deleted on its own.
 //
-// Entities: the chosen parts' elements in group order, and the nodes those elements use
-// (ascending model index). Particles: all of them, or none (FieldOptions::particles).
+// Entities: the chosen parts' elements in group order (hexahedra, then shells), and the nodes
+// those elements use (ascending model index; the hex and shell grids share them). Particles: all of them, or none (FieldOptions::particles).
 // Stale frame_*.h5 files of an earlier run in D/N/ are removed at the first frame.
 #pragma once
 
@@ -88,12 +97,14 @@ class FieldWriter {
   std::string mesh_path() const;
   std::string frame_path(std::size_t k) const;
   std::size_t num_cells() const { return num_cells_; }
+  std::size_t num_shells() const { return num_shells_; }
   std::size_t num_points() const { return node_index_.size(); }
   std::size_t num_particles() const { return num_particles_; }
   bool has_plastic_strain() const { return has_plastic_; }
 
  private:
   void gather_cells(const Model& m);
+  void gather_shells(const Model& m);
   void gather_particles(const Model& m, const Solver* s);
   void write_mesh(const Model& m);
   void write_frame_file(double time, std::int64_t cycle);
@@ -102,6 +113,9 @@ class FieldWriter {
 
   FieldOptions opt_;
   std::vector<int> groups_;               // the written groups, in order
+  std::vector<int> shell_groups_;         // the written shell groups, in order
+  std::size_t num_shells_ = 0;
+  bool shell_plastic_ = false;
   std::vector<std::int32_t> node_index_;  // output node -> model node
   std::vector<std::int32_t> node_local_;  // model node -> output node, or -1
   std::size_t num_cells_ = 0;
@@ -116,6 +130,9 @@ class FieldWriter {
   // per-frame buffers, sized once
   std::vector<double> xyz_, disp_, vel_, stress_, vm_, eps_p_;
   std::vector<std::uint8_t> eroded_;
+  std::vector<double> sstress_, svm_, seps_;
+  std::vector<std::uint8_t> seroded_;
+  std::vector<double> spx_, spy_, spz_;  // positions by model node, for the shells' frames
   std::vector<double> pxyz_, pvel_, prho_, pp_;
   std::vector<std::int64_t> pid_;
   std::vector<std::int32_t> pmat_;

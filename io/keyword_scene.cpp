@@ -273,7 +273,8 @@ void Converter::parts() {
   if (!d_.shells.empty())
     warn(d_.shells.front().src, std::to_string(d_.shells.size()) +
                                     " shell element(s) read and kept in the deck, not converted "
-                                    "(blunt has no shell elements yet)");
+                                    "(the keyword reader does not convert shells yet: declare "
+                                    "them in the scene, scenes/README.md \"Shells\")");
   if (!d_.sph.empty())
     warn(d_.sph.front().src, std::to_string(d_.sph.size()) +
                                  " SPH element(s) read and kept in the deck, not converted (blunt's "

@@ -782,6 +782,9 @@ std::string Writer::text() {
 
 std::string keyword_text(const Model& m, const SceneSpec& spec, const std::string& units,
                          std::vector<std::string>* warnings) {
+  for (const ShellGroup& g : m.shells)  // (issue 9: *SECTION_SHELL / *ELEMENT_SHELL to come)
+    throw InputError("export: part '" + m.registry.parts[static_cast<std::size_t>(g.part)].name +
+                     "' is made of shells, which the keyword writer does not write yet");
   std::vector<std::string> w;
   std::string t = Writer(m, spec, units, w).text();
   if (warnings) warnings->insert(warnings->end(), w.begin(), w.end());

@@ -163,6 +163,136 @@ std::vector<int> read_components(Tab& t, bool stress) {
   return out;
 }
 
+// The unit and the nodes of a [parts.NAME] mesh table (nodes optional for shells, whose quads
+// may use the nodes of earlier parts' meshes).
+MeshSpec read_mesh_nodes(Tab& m, const Ctx& ctx, bool nodes_required) {
+  const std::string unit = m.str("unit", "", ctx.system.empty());
+  double scale = 1.0;
+  units::Dim dim;
+  std::string err;
+  if (!unit.empty()) {
+    if (!units::parse_unit(unit, scale, dim, err)) m.fail("unit", err);
+    if (!(dim == units::kLength)) m.fail("unit", "'" + unit + "' is not a length unit");
+  } else {
+    units::system_scale(ctx.system, units::kLength, scale);
+  }
+  MeshSpec ms;
+  if (!nodes_required && !m.has("nodes")) return ms;
+  const toml::array* nodes = m.require("nodes").as_array();
+  if (!nodes) m.fail("nodes", "expected an array of [id, x, y, z]");
+  for (const toml::node& row : *nodes) {
+    const toml::array* r = row.as_array();
+    if (!r || r->size() != 4 || !r->get(0)->is_integer() || !r->get(1)->is_number() ||
+        !r->get(2)->is_number() || !r->get(3)->is_number())
+      m.fail_at(&row, "nodes", "expected [id, x, y, z] with an integer id");
+    ms.node_ids.push_back(*r->get(0)->value<std::int64_t>());
+    ms.nodes.push_back({*r->get(1)->value<double>() * scale, *r->get(2)->value<double>() * scale,
+                        *r->get(3)->value<double>() * scale});
+  }
+  return ms;
+}
+
+// The N positive integers of a table's "divisions" (a block's or a plate's).
+template <std::size_t N>
+std::array<int, N> read_divisions(Tab& t) {
+  const toml::array* a = t.require("divisions").as_array();
+  if (!a || a->size() != N) t.fail("divisions", "expected " + std::to_string(N) + " integers");
+  std::array<int, N> out{};
+  for (std::size_t i = 0; i < N; ++i) {
+    const toml::node* x = a->get(i);
+    if (!x->is_integer() || *x->value<std::int64_t>() < 1 || *x->value<std::int64_t>() > 100000)
+      t.fail_at(x, "divisions", "expected positive integers");
+    out[i] = static_cast<int>(*x->value<std::int64_t>());
+  }
+  return out;
+}
+
+// The elements of a mesh table: rows [id, n1, ..., nN] of integer ids under key.
+template <std::size_t N>
+void read_cells(Tab& m, const char* key, std::vector<std::int64_t>& ids,
+                std::vector<std::array<std::int64_t, N>>& cells) {
+  const std::string form = N == 8 ? "[id, n1, ..., n8]" : "[id, n1, n2, n3, n4]";
+  const toml::array* rows = m.require(key).as_array();
+  if (!rows) m.fail(key, "expected an array of " + form);
+  for (const toml::node& row : *rows) {
+    const toml::array* r = row.as_array();
+    if (!r || r->size() != N + 1) m.fail_at(&row, key, "expected " + form);
+    std::array<std::int64_t, N> c{};
+    for (std::size_t k = 0; k <= N; ++k)
+      if (!r->get(k)->is_integer()) m.fail_at(&row, key, "expected integer ids");
+    for (std::size_t k = 0; k < N; ++k) c[k] = *r->get(k + 1)->value<std::int64_t>();
+    ids.push_back(*r->get(0)->value<std::int64_t>());
+    cells.push_back(c);
+  }
+  if (cells.empty()) m.fail(key, "no element given");
+}
+
+// A part's mesh table: hexahedra, or the quads of a shell part.
+MeshSpec read_mesh(Tab& t, const Ctx& ctx, bool hexes) {
+  Tab m = t.sub("mesh");
+  MeshSpec ms = read_mesh_nodes(m, ctx, hexes);
+  if (hexes)
+    read_cells(m, "hexes", ms.hex_ids, ms.hexes);
+  else
+    read_cells(m, "quads", ms.quad_ids, ms.quads);
+  m.finish();
+  return ms;
+}
+
+// The keys of a shell part (element = "shell"): thickness, points, hourglass and exactly one of
+// plate, mesh (with quads) or skin (scenes/README.md, "Shells").
+void read_shell_part(Tab& t, PartSpec& p, const SceneSpec& spec, const Ctx& ctx) {
+  const MaterialSpec& mat = spec.materials[static_cast<std::size_t>(p.material)];
+  if (mat.model != "elastic" && mat.model != "johnson_cook")
+    t.fail("material", "material '" + mat.name + "' is " + mat.model +
+                           "; shells support the elastic and johnson_cook models");
+  if (t.has("bulk_viscosity")) t.fail("bulk_viscosity", "shell parts have no bulk viscosity");
+  ShellSpec sh;
+  sh.thickness = t.quantity("thickness", units::kLength, 0.0, true);
+  if (!(sh.thickness > 0.0)) t.fail("thickness", "must be positive");
+  const std::int64_t points = t.integer("integration_points", 5);
+  if (points < 1 || points > kShellMaxPoints)
+    t.fail("integration_points", "must be 1 to " + std::to_string(kShellMaxPoints));
+  sh.points = static_cast<int>(points);
+  const std::int64_t fp = t.integer("failure_points", sh.points / 2 + 1);
+  if (fp < 1 || fp > sh.points)
+    t.fail("failure_points", "must be 1 to integration_points (" + std::to_string(sh.points) + ")");
+  sh.failure_points = static_cast<int>(fp);
+  if (t.has("block")) t.fail("block", "a shell part takes 'plate', 'mesh' or 'skin'");
+  const int n_geo = int(t.has("plate")) + int(t.has("mesh")) + int(t.has("skin"));
+  if (n_geo != 1)
+    t.fail_at(nullptr, "",
+              "shell part '" + p.name + "' needs exactly one of 'plate', 'mesh' or 'skin'");
+  if (t.has("plate")) {
+    Tab pl = t.sub("plate");
+    PlateSpec ps;
+    ps.origin = pl.vec3("origin", units::kLength, {});
+    ps.edge1 = pl.vec3("edge1", units::kLength, {}, true);
+    ps.edge2 = pl.vec3("edge2", units::kLength, {}, true);
+    const std::array<double, 3>& a = ps.edge1;
+    const std::array<double, 3>& b = ps.edge2;
+    const double n[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                         a[0] * b[1] - a[1] * b[0]};
+    if (!(n[0] * n[0] + n[1] * n[1] + n[2] * n[2] > 0.0))
+      pl.fail("edge2", "edge1 and edge2 must span a plane (not zero, not parallel)");
+    ps.divisions = read_divisions<2>(pl);
+    pl.finish();
+    sh.plate = ps;
+  } else if (t.has("skin")) {
+    const std::string of = t.str("skin", "", true);
+    sh.skin_of = index_of_name(spec.parts, of);
+    if (sh.skin_of < 0)
+      t.fail("skin", "unknown part '" + of +
+                         "' (the solid part must be declared before its skin; " +
+                         names_of(spec.parts) + ")");
+    if (spec.parts[static_cast<std::size_t>(sh.skin_of)].shell)
+      t.fail("skin", "part '" + of + "' is a shell part; a skin covers the faces of hexahedra");
+  } else {
+    p.mesh = read_mesh(t, ctx, false);
+  }
+  p.shell = sh;
+}
+
 SceneSpec read_table(const toml::table& root, const std::string& file, const std::string& text) {
   SceneSpec spec;
   spec.file = file;
@@ -271,12 +401,21 @@ SceneSpec read_table(const toml::table& root, const std::string& file, const std
           h.fail("form", "unknown hourglass form '" + form + "' (viscous, stiffness, none)");
         h.finish();
       }
-      if (t.has("bulk_viscosity")) {
+      if (t.has("bulk_viscosity") && t.str("element", "hex") != "shell") {
         Tab b = t.sub("bulk_viscosity");
         p.bulk.c_quad = b.number("quadratic", 1.5);
         p.bulk.c_lin = b.number("linear", 0.06);
         if (p.bulk.c_quad < 0.0 || p.bulk.c_lin < 0.0) b.fail("quadratic", "must not be negative");
         b.finish();
+      }
+      const std::string element = t.str("element", "hex");
+      if (element != "hex" && element != "shell")
+        t.fail("element", "unknown element type '" + element + "' (hex, shell)");
+      if (element == "shell") {  // a shell part (kernels/shell4.hpp)
+        read_shell_part(t, p, spec, ctx);
+        t.finish();
+        spec.parts.push_back(std::move(p));
+        continue;
       }
       const bool has_block = t.has("block"), has_mesh = t.has("mesh");
       if (has_block == has_mesh)
@@ -303,59 +442,12 @@ SceneSpec read_table(const toml::table& root, const std::string& file, const std
             if (bs.size[i] / bs.first_cell[i] > 1e5) b.fail("first_cell", "too small for the size");
           }
         } else {
-          const toml::node& d = b.require("divisions");
-          const toml::array* a = d.as_array();
-          if (!a || a->size() != 3) b.fail("divisions", "expected 3 integers");
-          for (std::size_t i = 0; i < 3; ++i) {
-            const toml::node* x = a->get(i);
-            if (!x->is_integer() || *x->value<std::int64_t>() < 1 ||
-                *x->value<std::int64_t>() > 100000)
-              b.fail_at(x, "divisions", "expected positive integers");
-            bs.divisions[i] = static_cast<int>(*x->value<std::int64_t>());
-          }
+          bs.divisions = read_divisions<3>(b);
         }
         b.finish();
         p.block = bs;
       } else {
-        Tab m = t.sub("mesh");
-        const std::string unit = m.str("unit", "", ctx.system.empty());
-        double scale = 1.0;
-        units::Dim dim;
-        std::string err;
-        if (!unit.empty()) {
-          if (!units::parse_unit(unit, scale, dim, err)) m.fail("unit", err);
-          if (!(dim == units::kLength)) m.fail("unit", "'" + unit + "' is not a length unit");
-        } else {
-          units::system_scale(ctx.system, units::kLength, scale);
-        }
-        MeshSpec ms;
-        const toml::array* nodes = m.require("nodes").as_array();
-        if (!nodes) m.fail("nodes", "expected an array of [id, x, y, z]");
-        for (const toml::node& row : *nodes) {
-          const toml::array* r = row.as_array();
-          if (!r || r->size() != 4 || !r->get(0)->is_integer() || !r->get(1)->is_number() ||
-              !r->get(2)->is_number() || !r->get(3)->is_number())
-            m.fail_at(&row, "nodes", "expected [id, x, y, z] with an integer id");
-          ms.node_ids.push_back(*r->get(0)->value<std::int64_t>());
-          ms.nodes.push_back({*r->get(1)->value<double>() * scale,
-                              *r->get(2)->value<double>() * scale,
-                              *r->get(3)->value<double>() * scale});
-        }
-        const toml::array* hexes = m.require("hexes").as_array();
-        if (!hexes) m.fail("hexes", "expected an array of [id, n1, ..., n8]");
-        for (const toml::node& row : *hexes) {
-          const toml::array* r = row.as_array();
-          if (!r || r->size() != 9) m.fail_at(&row, "hexes", "expected [id, n1, ..., n8]");
-          std::array<std::int64_t, 8> c{};
-          for (std::size_t k = 0; k < 9; ++k)
-            if (!r->get(k)->is_integer()) m.fail_at(&row, "hexes", "expected integer ids");
-          for (std::size_t k = 0; k < 8; ++k) c[k] = *r->get(k + 1)->value<std::int64_t>();
-          ms.hex_ids.push_back(*r->get(0)->value<std::int64_t>());
-          ms.hexes.push_back(c);
-        }
-        if (ms.hexes.empty()) m.fail("hexes", "no element given");
-        m.finish();
-        p.mesh = std::move(ms);
+        p.mesh = read_mesh(t, ctx, true);
       }
       t.finish();
       spec.parts.push_back(std::move(p));
@@ -589,6 +681,7 @@ SceneSpec read_table(const toml::table& root, const std::string& file, const std
     else
       t.fail("type", "unknown boundary type '" + type + "' (fixed, velocity)");
     b.dofs = read_dofs(t);
+    if (t.has("rotations")) b.rot_dofs = read_dofs_key(t, "rotations");  // shell nodes
     if (!b.fixed) {
       if (!t.has("velocity") && !t.has("gradient"))
         t.fail_at(nullptr, "", "a velocity boundary needs 'velocity' and/or 'gradient'");

@@ -3,6 +3,8 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <tuple>
+#include <type_traits>
 
 #include "engine/contact.hpp"
 #include "engine/error.hpp"
@@ -10,6 +12,7 @@
 #include "scenes/block.hpp"
 #include "scenes/particle_fill.hpp"
 #include "scenes/scene_spec.hpp"
+#include "scenes/shapes.hpp"
 
 namespace blunt {
 
@@ -191,10 +194,26 @@ BuiltScene build_scene_moved(const SceneSpec& spec, const NodeMoves& moves) {
   std::map<std::int64_t, std::int32_t> id_map;  // explicit-mesh node ids
   for (const PartSpec& ps : spec.parts) {
     const MaterialSpec& ms = spec.materials[static_cast<std::size_t>(ps.material)];
-    HexControl ctl;
-    ctl.hourglass = ps.hourglass ? *ps.hourglass : default_hourglass(ms.params);
-    ctl.bulk = ps.bulk;
-    const int p = b.add_part(ps.name, ms.name, ms.params, ctl);
+    int p = -1;
+    if (ps.shell) {  // a shell part (kernels/shell4.hpp): plate, skin or mesh (below)
+      ShellControl sc;
+      sc.thickness = ps.shell->thickness;
+      sc.nip = ps.shell->points;
+      sc.fail_points = ps.shell->failure_points;  // 0: a majority
+      if (ps.hourglass) sc.hourglass = *ps.hourglass;  // else the shells' default
+      p = b.add_shell_part(ps.name, ms.name, ms.params, sc);
+      if (ps.shell->plate) {
+        const PlateSpec& pl = *ps.shell->plate;
+        add_plate(b, p, pl.origin, pl.edge1, pl.edge2, pl.divisions[0], pl.divisions[1]);
+      } else if (ps.shell->skin_of >= 0) {
+        if (add_skin(b, p, ps.shell->skin_of) == 0) fail(ps.loc, "the skin has no faces");
+      }
+    } else {
+      HexControl ctl;
+      ctl.hourglass = ps.hourglass ? *ps.hourglass : default_hourglass(ms.params);
+      ctl.bulk = ps.bulk;
+      p = b.add_part(ps.name, ms.name, ms.params, ctl);
+    }
     {
       if (ps.block) {
         const BlockSpec& bs = *ps.block;
@@ -216,17 +235,22 @@ BuiltScene build_scene_moved(const SceneSpec& spec, const NodeMoves& moves) {
           if (id_map.count(id)) fail(ps.loc, "node id " + std::to_string(id) + " is defined twice");
           id_map[id] = b.add_node(mesh.nodes[i][0], mesh.nodes[i][1], mesh.nodes[i][2], id);
         }
-        for (std::size_t e = 0; e < mesh.hexes.size(); ++e) {
-          std::array<std::int32_t, 8> c{};
-          for (std::size_t k = 0; k < 8; ++k) {
-            const auto it = id_map.find(mesh.hexes[e][k]);
+        // an element's node ids, resolved through the ids of every mesh so far
+        auto resolve = [&](const auto& ids, std::int64_t eid) {
+          std::array<std::int32_t, std::tuple_size_v<std::decay_t<decltype(ids)>>> c{};
+          for (std::size_t k = 0; k < c.size(); ++k) {
+            const auto it = id_map.find(ids[k]);
             if (it == id_map.end())
-              fail(ps.loc, "element " + std::to_string(mesh.hex_ids[e]) + " refers to node " +
-                               std::to_string(mesh.hexes[e][k]) + ", which is not defined");
+              fail(ps.loc, "element " + std::to_string(eid) + " refers to node " +
+                               std::to_string(ids[k]) + ", which is not defined");
             c[k] = it->second;
           }
-          b.add_hex(p, c, mesh.hex_ids[e]);
-        }
+          return c;
+        };
+        for (std::size_t e = 0; e < mesh.hexes.size(); ++e)
+          b.add_hex(p, resolve(mesh.hexes[e], mesh.hex_ids[e]), mesh.hex_ids[e]);
+        for (std::size_t e = 0; e < mesh.quads.size(); ++e)
+          b.add_shell(p, resolve(mesh.quads[e], mesh.quad_ids[e]), mesh.quad_ids[e]);
       }
     }
   }
@@ -285,6 +309,7 @@ BuiltScene build_scene_moved(const SceneSpec& spec, const NodeMoves& moves) {
     bc.name = ns.name;
     bc.nodes = ns.nodes;
     bc.dofs = bs.dofs;
+    bc.rot_dofs = bs.rot_dofs;
     bc.ramp_time = bs.ramp_time;
     for (std::int32_t j : ns.nodes) {
       const auto i = static_cast<std::size_t>(j);

@@ -53,6 +53,24 @@ struct MeshSpec {
   std::vector<std::array<double, 3>> nodes;  // m
   std::vector<std::int64_t> hex_ids;
   std::vector<std::array<std::int64_t, 8>> hexes;  // node ids
+  std::vector<std::int64_t> quad_ids;              // shell parts
+  std::vector<std::array<std::int64_t, 4>> quads;  // node ids, counter-clockwise
+};
+
+// A flat plate of shells over origin + s edge1 + t edge2, s, t in [0, 1] (scenes/shapes.hpp).
+struct PlateSpec {
+  std::array<double, 3> origin{}, edge1{}, edge2{};  // m
+  std::array<int, 2> divisions{};
+};
+
+// A shell part (kernels/shell4.hpp): its thickness and through-thickness points; the geometry is
+// a plate, a mesh of quads, or the skin of an earlier hex part.
+struct ShellSpec {
+  double thickness = 0.0;  // m
+  int points = 5;          // Gauss points through the thickness
+  int failure_points = 0;  // Johnson-Cook: failed points that erode a shell (0: a majority)
+  std::optional<PlateSpec> plate;
+  int skin_of = -1;  // index into SceneSpec::parts: shells on its exterior faces, sharing nodes
 };
 
 struct PartSpec {
@@ -62,6 +80,7 @@ struct PartSpec {
   BulkViscosity bulk;
   std::optional<BlockSpec> block;
   std::optional<MeshSpec> mesh;
+  std::optional<ShellSpec> shell;  // a shell part (element = "shell")
   SourceLoc loc;
 };
 
@@ -109,6 +128,7 @@ struct BoundarySpec {
   std::uint8_t dofs = 0;
   VelocityField field;
   double ramp_time = 0.0;  // s
+  std::uint8_t rot_dofs = 0;  // shell nodes: rotations held at zero about these axes
   SourceLoc loc;
 };
 

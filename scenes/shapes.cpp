@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numbers>
 #include <stdexcept>
 
@@ -98,6 +99,52 @@ std::vector<std::int32_t> add_ball(ModelBuilder& b, int part, const std::array<d
                          id(i, j, k + 1), id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1),
                          id(i, j + 1, k + 1)});
   return ids;
+}
+
+std::vector<std::int32_t> add_plate(ModelBuilder& b, int part, const std::array<double, 3>& origin,
+                                    const std::array<double, 3>& edge1,
+                                    const std::array<double, 3>& edge2, int nu, int nv) {
+  if (nu < 1 || nv < 1) throw std::invalid_argument("add_plate: bad divisions");
+  std::vector<std::int32_t> ids;
+  for (int j = 0; j <= nv; ++j)
+    for (int i = 0; i <= nu; ++i) {
+      const double s = static_cast<double>(i) / nu, t = static_cast<double>(j) / nv;
+      ids.push_back(b.add_node(origin[0] + s * edge1[0] + t * edge2[0],
+                               origin[1] + s * edge1[1] + t * edge2[1],
+                               origin[2] + s * edge1[2] + t * edge2[2]));
+    }
+  auto id = [&](int i, int j) { return ids[static_cast<std::size_t>(i + (nu + 1) * j)]; };
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i)
+      b.add_shell(part, {id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+  return ids;
+}
+
+std::size_t add_skin(ModelBuilder& b, int part, int solid) {
+  const auto& hexes = b.part_hexes(solid);
+  auto face = [&](std::size_t e, int f) {
+    std::array<std::int32_t, 4> q{};
+    for (std::size_t j = 0; j < 4; ++j) q[j] = hexes[e][static_cast<std::size_t>(kHexFaces[f][j])];
+    return q;
+  };
+  std::map<std::array<std::int32_t, 4>, int> count;
+  for (std::size_t e = 0; e < hexes.size(); ++e)
+    for (int f = 0; f < 6; ++f) {
+      auto key = face(e, f);
+      std::sort(key.begin(), key.end());
+      ++count[key];
+    }
+  std::size_t added = 0;
+  for (std::size_t e = 0; e < hexes.size(); ++e)
+    for (int f = 0; f < 6; ++f) {
+      auto key = face(e, f);
+      std::sort(key.begin(), key.end());
+      if (count[key] != 1) continue;
+      const auto q = face(e, f);  // counter-clockwise seen from outside: the normal points out
+      b.add_shell(part, q);
+      ++added;
+    }
+  return added;
 }
 
 }  // namespace blunt

@@ -46,4 +46,16 @@ std::vector<std::int32_t> add_cylinder(ModelBuilder& b, int part, const DiscMesh
 std::vector<std::int32_t> add_ball(ModelBuilder& b, int part, const std::array<double, 3>& centre,
                                    double r, int n);
 
+// A flat plate of nu x nv shells over the parallelogram origin + s edge1 + t edge2, s, t in
+// [0, 1] (m), into shell part `part`; the shells' normal is edge1 x edge2. Returns the node
+// indices, u fastest (node (i, j) at i + (nu + 1) j).
+std::vector<std::int32_t> add_plate(ModelBuilder& b, int part, const std::array<double, 3>& origin,
+                                    const std::array<double, 3>& edge1,
+                                    const std::array<double, 3>& edge2, int nu, int nv);
+
+// Shells on the exterior faces of hex part `solid` (faces that no other element of that part
+// shares), into shell part `part`, sharing the hexahedra's nodes and facing outwards: a
+// cortical shell glued on a brick core. Returns the number of shells added.
+std::size_t add_skin(ModelBuilder& b, int part, int solid);
+
 }  // namespace blunt

@@ -2,7 +2,8 @@
 // checkpointed at cycle N and restarted in a fresh model continues bit for bit as the run that
 // was never stopped (positions, velocities, stresses, material state, energies, histories), for
 // plasticity with erosion, visco-hyperelasticity with a tie, node-to-segment contact with
-// friction and a rotating rigid part, SPH with artificial stress and particle contact, at 1 and
+// friction and a rotating rigid part, SPH with artificial stress and particle contact, shells
+// with rotational dofs and erosion on a brick core, at 1 and
 // 2 threads; bad checkpoints (garbage, truncated, missing, another scene, another model, a
 // failed run's state) are refused with the file named; the CLI resumes a stopped or interrupted
 // run to the uninterrupted run's histories.csv.
@@ -332,6 +333,17 @@ void expect_identical(Sim& a, Sim& b) {
     EXPECT_TRUE(same_bits(ga.vol, gb.vol)) << "volumes";
     EXPECT_TRUE(same_bits(ga.mat_state, gb.mat_state)) << "material state";
   }
+  ASSERT_EQ(ma.shells.size(), mb.shells.size());
+  for (std::size_t g = 0; g < ma.shells.size(); ++g) {
+    const ShellGroup& ga = ma.shells[g];
+    const ShellGroup& gb = mb.shells[g];
+    EXPECT_TRUE(same_bits(ga.state, gb.state)) << "shell state";
+    EXPECT_TRUE(same_bits(ga.e_int, gb.e_int) && same_bits(ga.e_hg, gb.e_hg)) << "shell energies";
+    EXPECT_TRUE(same_bits(ga.area, gb.area)) << "shell areas";
+  }
+  EXPECT_TRUE(same_bits(ma.rot.wx, mb.rot.wx) && same_bits(ma.rot.wy, mb.rot.wy) &&
+              same_bits(ma.rot.wz, mb.rot.wz) && same_bits(ma.rot.mx, mb.rot.mx))
+      << "rotational dofs";
   const ParticleStore& pa = ma.particles;
   const ParticleStore& pb = mb.particles;
   EXPECT_TRUE(same_bits(pa.x, pb.x) && same_bits(pa.vz, pb.vz) && same_bits(pa.rho, pb.rho) &&
@@ -496,6 +508,79 @@ TEST_F(CheckpointTest, SphWithArtificialStressAndContactRestartsBitwise) {
     EXPECT_GT(w.sph_builds_end, w.sph_builds_n) << "no neighbour rebuild after the checkpoint";
     EXPECT_GT(w.max_active, 5);
     EXPECT_GT(w.max_friction, 5u);
+  }
+}
+
+// (e) shells: a cortical-bone shell skin glued on a trabecular core (shared nodes), and a
+// cortical plate clamped at one edge with its rotations, eroding (Johnson-Cook shells)
+const std::string kShellScene = R"([scene]
+title = "shells"
+
+[run]
+end_time = "1 ms"
+
+[output]
+history_interval = "0.5 us"
+
+[materials.cortical]
+library = "cortical_bone"
+
+[materials.trabecular]
+library = "trabecular_bone"
+
+[parts.core]
+material = "trabecular"
+block = { origin = ["0 mm", "0 mm", "0 mm"], size = ["20 mm", "20 mm", "10 mm"], divisions = [3, 3, 2] }
+
+[parts.cortex]
+material = "cortical"
+element = "shell"
+thickness = "1 mm"
+skin = "core"
+
+[parts.plate]
+material = "cortical"
+element = "shell"
+thickness = "0.5 mm"
+plate = { origin = ["0 mm", "0 mm", "30 mm"], edge1 = ["40 mm", "0 mm", "0 mm"], edge2 = ["0 mm", "20 mm", "0 mm"], divisions = [8, 4] }
+
+[node_sets.clamp]
+part = "plate"
+face = "x-"
+
+[[boundary]]
+node_set = "clamp"
+type = "fixed"
+rotations = "xyz"
+
+[[initial_velocity]]
+part = "plate"
+velocity = ["0 m/s", "0 m/s", "80 m/s"]
+
+[[initial_velocity]]
+part = "core"
+origin = ["10 mm", "10 mm", "5 mm"]
+gradient = [["0 1/s", "0 1/s", "0 1/s"], ["0 1/s", "0 1/s", "0 1/s"], ["300 1/s", "0 1/s", "0 1/s"]]
+
+[node_sets.tip]
+part = "plate"
+face = "x+"
+
+[[history]]
+quantity = "velocity"
+node_set = "tip"
+components = "z"
+)";
+
+TEST_F(CheckpointTest, ShellsWithRotationsAndErosionRestartBitwise) {
+  for (auto [t1, t2] : {std::pair{1, 2}, std::pair{2, 1}}) {
+    SCOPED_TRACE("threads " + std::to_string(t1) + " then " + std::to_string(t2));
+    Window w;
+    auto ref = restart_matches(kShellScene, 60, 80, t1, t2, w);
+    ASSERT_EQ(ref->model().shells.size(), 2u);
+    EXPECT_GT(ref->model().rot.size(), 0u);
+    EXPECT_GT(w.eroded_n, 0) << "no shell eroded before the checkpoint";
+    EXPECT_GT(w.eroded_end, w.eroded_n) << "no shell eroded after the checkpoint";
   }
 }
 

@@ -11,6 +11,7 @@
 #include "kernels/hex8_element.hpp"
 #include "kernels/jaumann.hpp"
 #include "scenes/block.hpp"
+#include "simd_util.hpp"
 #include "test_util.hpp"
 
 namespace blunt {
@@ -19,22 +20,8 @@ namespace {
 using simd::Batch;
 constexpr std::size_t W = simd::kLanes;
 
-double lane(const Batch& b, std::size_t l) {
-#if BLUNT_ENABLE_SIMD
-  return b.get(l);
-#else
-  (void)l;
-  return b;
-#endif
-}
-
-Batch from_lanes(const double* v) {
-#if BLUNT_ENABLE_SIMD
-  return Batch::load_unaligned(v);
-#else
-  return v[0];
-#endif
-}
+using test::from_lanes;
+using test::lane;
 
 void expect_ulp(double scalar, double simd, const char* what, std::size_t l) {
   EXPECT_LE(test::ulp_distance(scalar, simd), 2)

@@ -34,17 +34,8 @@ Model test_block() {
     m.nodes.vy[i] = 3.0 * std::sin(30.0 * x);
     m.nodes.vz[i] = 10.0 * x * y;
   }
-  VelocityBC bc;
-  bc.name = "x0";
-  bc.dofs = kDofAll;
-  for (std::size_t i = 0; i < m.num_nodes(); ++i)
-    if (m.nodes.x[i] == 0.0) {
-      bc.nodes.push_back(static_cast<std::int32_t>(i));
-      bc.vx.push_back(0.0);
-      bc.vy.push_back(0.0);
-      bc.vz.push_back(0.0);
-    }
-  m.velocity_bcs.push_back(bc);
+  m.velocity_bcs.push_back(test::velocity_bc(
+      "x0", kDofAll, test::nodes_where(m, [](double x, double, double) { return x == 0.0; })));
   apply_velocity_bcs(m);
   return m;
 }
@@ -58,21 +49,7 @@ TEST(Solver, SerialEqualsTwoThreadsBitwise) {
   SolverOptions opt;
   opt.t_end = 1.0;
   Solver s1(m1, e1, opt), s2(m2, e2, opt);
-  for (int c = 0; c < 100; ++c) {
-    s1.step();
-    s2.step();
-    ASSERT_EQ(s1.dt(), s2.dt()) << "cycle " << c;
-    ASSERT_TRUE(same_bits(m1.nodes.fx, m2.nodes.fx)) << "cycle " << c;
-    ASSERT_TRUE(same_bits(m1.nodes.fy, m2.nodes.fy)) << "cycle " << c;
-    ASSERT_TRUE(same_bits(m1.nodes.fz, m2.nodes.fz)) << "cycle " << c;
-    if (c % 10 == 0) {
-      const EnergyBalance a = s1.energy(), b = s2.energy();
-      ASSERT_EQ(a.kinetic, b.kinetic);
-      ASSERT_EQ(a.internal, b.internal);
-      ASSERT_EQ(a.hourglass, b.hourglass);
-      ASSERT_EQ(a.external_work, b.external_work);
-    }
-  }
+  test::expect_lockstep(s1, s2, 100);
   EXPECT_TRUE(same_bits(m1.nodes.x, m2.nodes.x));
   EXPECT_TRUE(same_bits(m1.nodes.vx, m2.nodes.vx));
   EXPECT_TRUE(same_bits(m1.groups[0].sig[3], m2.groups[0].sig[3]));

@@ -13,6 +13,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -21,6 +22,7 @@
 
 #include "engine/aligned.hpp"
 #include "engine/history.hpp"
+#include "engine/solver.hpp"
 #include "io/materials.hpp"
 
 namespace blunt::test {
@@ -57,6 +59,58 @@ inline std::int64_t ulp_distance(double a, double b) {
 // Bitwise equality of two arrays (serial = threaded, restart = uninterrupted).
 inline bool same_bits(const AlignedVector<double>& a, const AlignedVector<double>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+// The nodes of m (indices) whose initial position satisfies keep(x, y, z).
+template <class Pred>
+std::vector<std::int32_t> nodes_where(const Model& m, Pred keep) {
+  std::vector<std::int32_t> out;
+  for (std::size_t i = 0; i < m.num_nodes(); ++i)
+    if (keep(m.nodes.x0[i], m.nodes.y0[i], m.nodes.z0[i]))
+      out.push_back(static_cast<std::int32_t>(i));
+  return out;
+}
+
+// A prescribed-velocity condition: every node of `nodes` at velocity v on `dofs` (default: held
+// at rest), and its shell rotations held at zero about rot_dofs.
+inline VelocityBC velocity_bc(const std::string& name, std::uint8_t dofs,
+                              const std::vector<std::int32_t>& nodes,
+                              const std::array<double, 3>& v = {0.0, 0.0, 0.0},
+                              std::uint8_t rot_dofs = 0) {
+  VelocityBC bc;
+  bc.name = name;
+  bc.dofs = dofs;
+  bc.rot_dofs = rot_dofs;
+  bc.nodes = nodes;
+  bc.vx.assign(nodes.size(), v[0]);
+  bc.vy.assign(nodes.size(), v[1]);
+  bc.vz.assign(nodes.size(), v[2]);
+  return bc;
+}
+
+// Steps two solvers side by side (serial == threaded) for `cycles` cycles and asserts the same
+// dt and nodal forces every cycle and the same energies every 10 cycles, bit for bit; `more`,
+// when given, checks anything else after each cycle.
+inline void expect_lockstep(Solver& s1, Solver& s2, int cycles,
+                            const std::function<void(int)>& more = {}) {
+  const NodeStore& n1 = s1.model().nodes;
+  const NodeStore& n2 = s2.model().nodes;
+  for (int c = 0; c < cycles; ++c) {
+    s1.step();
+    s2.step();
+    ASSERT_EQ(s1.dt(), s2.dt()) << "cycle " << c;
+    ASSERT_TRUE(same_bits(n1.fx, n2.fx)) << "cycle " << c;
+    ASSERT_TRUE(same_bits(n1.fy, n2.fy)) << "cycle " << c;
+    ASSERT_TRUE(same_bits(n1.fz, n2.fz)) << "cycle " << c;
+    if (more) more(c);
+    if (c % 10 == 0) {
+      const EnergyBalance a = s1.energy(), b = s2.energy();
+      ASSERT_EQ(a.kinetic, b.kinetic);
+      ASSERT_EQ(a.internal, b.internal);
+      ASSERT_EQ(a.hourglass, b.hourglass);
+      ASSERT_EQ(a.external_work, b.external_work);
+    }
+  }
 }
 
 // 1-based line of the first line of text that contains needle (0 if none).

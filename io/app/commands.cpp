@@ -57,8 +57,11 @@ std::string model_line(const Model& m) {
   if (ps.size() > 0)
     sph = fmt::format(", {} SPH particles in {} set(s) ({:.6g} kg)", ps.size(),
                       m.sph_materials.size(), pmass);
-  return fmt::format("{} part(s), {} hexahedra, {} nodes{}, mass {:.6g} kg",
-                     m.registry.parts.size(), m.num_elements(), m.num_nodes(), sph, mass + pmass);
+  const std::string shells =
+      m.num_shells() > 0 ? fmt::format(", {} shells", m.num_shells()) : std::string();
+  return fmt::format("{} part(s), {} hexahedra{}, {} nodes{}, mass {:.6g} kg",
+                     m.registry.parts.size(), m.num_elements() - m.num_shells(), shells,
+                     m.num_nodes(), sph, mass + pmass);
 }
 
 std::string host_name() {
@@ -481,6 +484,7 @@ int cmd_check(const std::string& path, const std::vector<std::string>& sets) {
     Executor exec(1);
     Solver solver(m, exec, scene.options);
     const std::vector<double> dt_group = solver.element_time_steps();
+    const std::vector<double> dt_shell = solver.shell_time_steps();  // shell parts
     fmt::print("{:<20}{:>12}{:>10}{:>14}{:>16}{:>9}  {}\n", "part", "hexahedra", "nodes",
                "mass [kg]", "dt_crit [s]", "min SJ", "material");
     double dt_min = std::numeric_limits<double>::infinity();
@@ -492,6 +496,7 @@ int cmd_check(const std::string& path, const std::vector<std::string>& sets) {
     for (const Part& p : m.registry.parts) {
       double dt = std::numeric_limits<double>::infinity();
       for (int g : p.groups) dt = std::min(dt, dt_group[static_cast<std::size_t>(g)]);
+      for (int g : p.shell_groups) dt = std::min(dt, dt_shell[static_cast<std::size_t>(g)]);
       double sj_min = std::numeric_limits<double>::infinity();
       for (int g : p.groups) {
         const HexGroup& hg = m.groups[static_cast<std::size_t>(g)];
@@ -547,8 +552,10 @@ int cmd_check(const std::string& path, const std::vector<std::string>& sets) {
     }
     double mass_particles = 0.0;
     for (std::size_t i = 0; i < m.particles.size(); ++i) mass_particles += m.particles.mass[i];
-    fmt::print("total: {} hexahedra, {} particles, mass {:.6g} kg ({:.6g} kg in particles)\n",
-               m.num_elements(), m.particles.size(), mass_total + mass_particles, mass_particles);
+    fmt::print("total: {} hexahedra, {} shells, {} particles, mass {:.6g} kg ({:.6g} kg in "
+               "particles)\n",
+               m.num_elements() - m.num_shells(), m.num_shells(), m.particles.size(),
+               mass_total + mass_particles, mass_particles);
     if (m.num_elements() > 0) {
       std::string hist;
       for (std::size_t b = 0; b < sj_bins.size(); ++b)

@@ -9,6 +9,7 @@
 #include "kernels/materials/johnson_cook.hpp"
 #include "kernels/materials/ogden.hpp"
 #include "kernels/materials/prony.hpp"
+#include "kernels/shell4.hpp"
 #include "kernels/eigen_sym3.hpp"
 #include "kernels/sph_kernel.hpp"
 #include "kernels/sph_physics.hpp"
@@ -108,6 +109,49 @@ __global__ void ogden_kernel(blunt::OgdenParams p, const double* f, double* sig,
   sig[e] = s.xx + e0 + e1 + e2 + p.shear_modulus() + v.xx;
 }
 
+struct ShellSoa {
+  const double *x, *v, *w;  // 12 values per element: 4 nodes x 3 components
+  double *state, *f, *dt;
+};
+
+template <class Mat>
+__global__ void shell_kernel(ShellSoa s, Mat mat, blunt::ShellControl ctl, int n) {
+  const int e = blockIdx.x * blockDim.x + threadIdx.x;
+  if (e >= n) return;
+  blunt::ShellNodes<double> nd;
+  for (int a = 0; a < 4; ++a) {
+    nd.x[a] = s.x[12 * e + 3 * a];
+    nd.y[a] = s.x[12 * e + 3 * a + 1];
+    nd.z[a] = s.x[12 * e + 3 * a + 2];
+    nd.vx[a] = s.v[12 * e + 3 * a];
+    nd.vy[a] = s.v[12 * e + 3 * a + 1];
+    nd.vz[a] = s.v[12 * e + 3 * a + 2];
+    nd.wx[a] = s.w[12 * e + 3 * a];
+    nd.wy[a] = s.w[12 * e + 3 * a + 1];
+    nd.wz[a] = s.w[12 * e + 3 * a + 2];
+  }
+  double st[blunt::kShellMaxState];
+  for (int i = 0; i < ctl.layout.count; ++i) st[i] = s.state[blunt::kShellMaxState * e + i];
+  double e_int = 0.0, e_hg = 0.0;
+  blunt::ShellOutput<double> out;
+  blunt::shell4_update(nd, mat, ctl, st, e_int, e_hg, out);
+  for (int i = 0; i < ctl.layout.count; ++i) s.state[blunt::kShellMaxState * e + i] = st[i];
+  for (int a = 0; a < 4; ++a)
+    s.f[24 * e + a] = out.fx[a] + out.fy[a] + out.fz[a] + out.mx[a] + out.my[a] + out.mz[a];
+  s.dt[e] = out.dt + out.area + e_int + e_hg;
+}
+
+__global__ void shell_pieces_kernel(const double* in, double* out) {
+  blunt::ShellFrame<double> f;
+  blunt::shell_frame(in, in + 4, in + 8, f);
+  double zeta, w;
+  blunt::shell_gauss_point(5, 2, zeta, w);
+  double sxx = in[0], syy = in[1], sxy = in[2], eps = in[3], temp = 293.0;
+  blunt::jc_plane_stress_return(blunt::JohnsonCookParams{}, blunt::ShellModuli{}, sxx, syy, sxy,
+                                eps, 100.0, temp);
+  out[0] = f.area + f.e3.z + zeta + w + sxx + syy + sxy + eps;
+}
+
 }  // namespace
 
 void launch_all(Soa s, blunt::ElasticParams m, blunt::HexControl c, int n, const double* in,
@@ -117,4 +161,8 @@ void launch_all(Soa s, blunt::ElasticParams m, blunt::HexControl c, int n, const
   hex_jc_kernel<<<1, 1>>>(s, blunt::JohnsonCookParams{}, c);
   johnson_cook_kernel<<<1, 32>>>(blunt::JohnsonCookParams{}, out, out, out, 1);
   ogden_kernel<<<1, 32>>>(blunt::OgdenParams{}, in, out, 1);
+  const ShellSoa ss{in, in, in, out, out, out};
+  shell_kernel<<<1, 32>>>(ss, m, blunt::ShellControl{}, 1);
+  shell_kernel<<<1, 32>>>(ss, blunt::JohnsonCookParams{}, blunt::ShellControl{}, 1);
+  shell_pieces_kernel<<<1, 1>>>(in, out);
 }
