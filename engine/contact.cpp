@@ -12,6 +12,20 @@
 
 namespace blunt {
 
+namespace {
+// body(begin, end) over [0, n) in chunks of `chunk`: through the executor's pass when there is
+// one, else serially. Each chunk writes only its own outputs (design.md Sec. 6).
+template <class F>
+void run_chunks(Executor* exec, int pass, std::size_t n, std::size_t chunk, F&& body) {
+  const std::size_t nc = (n + chunk - 1) / chunk;
+  if (exec == nullptr || pass < 0 || nc <= 1) {
+    for (std::size_t b = 0; b < n; b += chunk) body(b, std::min(b + chunk, n));
+    return;
+  }
+  exec->run(pass, nc, [&](std::size_t i) { body(i * chunk, std::min((i + 1) * chunk, n)); });
+}
+}  // namespace
+
 std::vector<ContactChunk> make_contact_chunks(const Model& m) {
   std::vector<ContactChunk> out;
   for (std::size_t c = 0; c < m.contacts.size(); ++c) {
@@ -153,7 +167,7 @@ void surface_contact_mass_caps(const Model& m, SurfaceContact& c) {
 }
 
 
-void surface_contact_search(Model& m, SurfaceContact& c) {
+void surface_contact_search(Model& m, SurfaceContact& c, Executor* exec, int pass) {
   if (c.segment_cap.size() != c.segments.size()) surface_contact_mass_caps(m, c);
   const NodeStore& n = m.nodes;
   const std::size_t ns = c.segments.size();
@@ -187,56 +201,107 @@ void surface_contact_search(Model& m, SurfaceContact& c) {
   }
   const double infl = c.thickness + c.margin;
   c.boxes.resize(ns);
-  double cell = 0.0;
-  for (std::size_t s = 0; s < ns; ++s) {
-    std::array<double, 6> bx{1e300, 1e300, 1e300, -1e300, -1e300, -1e300};
-    for (std::int32_t j : c.segments[s]) {
-      const Vec3<double> x = node_x(n, j);
-      const double v[3] = {x.x, x.y, x.z};
-      for (std::size_t d = 0; d < 3; ++d) {
-        bx[d] = std::min(bx[d], v[d] - infl);
-        bx[d + 3] = std::max(bx[d + 3], v[d] + infl);
+  std::vector<double>& extent = c.seg_extent;
+  extent.resize(ns);
+  run_chunks(exec, pass, ns, kSearchChunk, [&](std::size_t b, std::size_t e) {
+    for (std::size_t s = b; s < e; ++s) {
+      std::array<double, 6> bx{1e300, 1e300, 1e300, -1e300, -1e300, -1e300};
+      for (std::int32_t j : c.segments[s]) {
+        const Vec3<double> x = node_x(n, j);
+        const double v[3] = {x.x, x.y, x.z};
+        for (std::size_t d = 0; d < 3; ++d) {
+          bx[d] = std::min(bx[d], v[d] - infl);
+          bx[d + 3] = std::max(bx[d + 3], v[d] + infl);
+        }
       }
+      extent[s] = std::max({bx[3] - bx[0], bx[4] - bx[1], bx[5] - bx[2]});
+      c.boxes[s] = bx;
     }
-    for (std::size_t d = 0; d < 3; ++d) cell = std::max(cell, bx[d + 3] - bx[d]);
-    c.boxes[s] = bx;
+  });
+  // The grid: cells of the median box extent (a box then covers at most 2 x 2 x 2 cells, mostly;
+  // cells of the largest extent, as before, put hundreds of segments in a cell next to a few
+  // large ones), made larger where the bounding box would hold more than 4 cells per segment.
+  std::array<double, 3> lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  for (const auto& bx : c.boxes)
+    for (std::size_t d = 0; d < 3; ++d) {
+      lo[d] = std::min(lo[d], bx[d]);
+      hi[d] = std::max(hi[d], bx[d + 3]);
+    }
+  double cell = 0.0;
+  if (ns > 0) {
+    c.scratch_d.assign(extent.begin(), extent.end());
+    std::nth_element(c.scratch_d.begin(), c.scratch_d.begin() + static_cast<std::ptrdiff_t>(ns / 2),
+                     c.scratch_d.end());
+    cell = c.scratch_d[ns / 2];
+    const double vol = (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]);
+    cell = std::max(cell, std::cbrt(vol / (4.0 * static_cast<double>(ns))));
   }
   cell = std::max(cell, 1e-12);
-  auto index = [cell](double x) { return static_cast<std::int64_t>(std::floor(x / cell)); };
-  auto key = [](std::int64_t ix, std::int64_t iy, std::int64_t iz) {
-    return ((ix & 0x1fffff) << 42) | ((iy & 0x1fffff) << 21) | (iz & 0x1fffff);
+  std::array<std::int64_t, 3> dims{1, 1, 1};
+  for (std::size_t d = 0; d < 3 && ns > 0; ++d)
+    dims[d] = static_cast<std::int64_t>(std::floor((hi[d] - lo[d]) / cell)) + 1;
+  const double inv = 1.0 / cell;
+  auto index = [&](double x, std::size_t d) {
+    return std::clamp(static_cast<std::int64_t>(std::floor((x - lo[d]) * inv)), std::int64_t{0},
+                      dims[d] - 1);
   };
-  c.cells.clear();
-  for (std::size_t s = 0; s < ns; ++s) {
+  const auto ncell = static_cast<std::size_t>(dims[0] * dims[1] * dims[2]);
+  // counting sort of (cell, segment) by cell: each cell's segments in ascending order
+  c.cell_start.assign(ncell + 1, 0);
+  auto for_cells = [&](std::size_t s, auto&& f) {
     const auto& bx = c.boxes[s];
-    for (std::int64_t ix = index(bx[0]); ix <= index(bx[3]); ++ix)
-      for (std::int64_t iy = index(bx[1]); iy <= index(bx[4]); ++iy)
-        for (std::int64_t iz = index(bx[2]); iz <= index(bx[5]); ++iz)
-          c.cells.emplace_back(key(ix, iy, iz), static_cast<std::int32_t>(s));
-  }
-  std::sort(c.cells.begin(), c.cells.end());  // in place, no allocation
-  c.cand_ptr.resize(c.slaves.size() + 1);
+    const std::int64_t x0 = index(bx[0], 0), x1 = index(bx[3], 0), y0 = index(bx[1], 1),
+                       y1 = index(bx[4], 1), z0 = index(bx[2], 2), z1 = index(bx[5], 2);
+    for (std::int64_t iz = z0; iz <= z1; ++iz)
+      for (std::int64_t iy = y0; iy <= y1; ++iy)
+        for (std::int64_t ix = x0; ix <= x1; ++ix)
+          f(static_cast<std::size_t>((iz * dims[1] + iy) * dims[0] + ix));
+  };
+  for (std::size_t s = 0; s < ns; ++s) for_cells(s, [&](std::size_t q) { ++c.cell_start[q + 1]; });
+  for (std::size_t q = 0; q < ncell; ++q) c.cell_start[q + 1] += c.cell_start[q];
+  c.cell_seg.resize(static_cast<std::size_t>(c.cell_start[ncell]));
+  c.scratch.assign(c.cell_start.begin(), c.cell_start.end() - 1);  // fill positions
+  for (std::size_t s = 0; s < ns; ++s)
+    for_cells(s, [&](std::size_t q) {
+      c.cell_seg[static_cast<std::size_t>(c.scratch[q]++)] = static_cast<std::int32_t>(s);
+    });
+  // candidates per slave, chunks in parallel, each into its own buffer; then joined in order
+  const std::size_t nsl = c.slaves.size();
+  c.cand_ptr.resize(nsl + 1);
   c.cand_ptr[0] = 0;
-  c.cand.clear();
-  for (std::size_t k = 0; k < c.slaves.size(); ++k) {
-    const Vec3<double> p = slave_x(m, c, k);
-    const std::int64_t kk = key(index(p.x), index(p.y), index(p.z));
-    auto it = std::lower_bound(c.cells.begin(), c.cells.end(),
-                               std::pair<std::int64_t, std::int32_t>{kk, -1});
-    c.scratch.clear();
-    for (; it != c.cells.end() && it->first == kk; ++it) {
-      const std::int32_t s = it->second;
-      const auto& bx = c.boxes[static_cast<std::size_t>(s)];
-      const auto& q = c.segments[static_cast<std::size_t>(s)];
-      if (p.x < bx[0] || p.x > bx[3] || p.y < bx[1] || p.y > bx[4] || p.z < bx[2] || p.z > bx[5])
-        continue;
-      if (!c.particle_slaves && std::find(q.begin(), q.end(), c.slaves[k]) != q.end())
-        continue;              // its own face
-      c.scratch.push_back(s);  // ascending: the cells are sorted by (key, segment)
+  const std::size_t nchunk = (nsl + kSearchChunk - 1) / kSearchChunk;
+  c.chunk_cand.resize(nchunk);
+  run_chunks(exec, pass, nsl, kSearchChunk, [&](std::size_t b, std::size_t e) {
+    std::vector<std::int32_t>& out = c.chunk_cand[b / kSearchChunk];
+    out.clear();
+    for (std::size_t k = b; k < e; ++k) {
+      const Vec3<double> p = slave_x(m, c, k);
+      const std::size_t before = out.size();
+      const bool in_grid = p.x >= lo[0] && p.x <= hi[0] && p.y >= lo[1] && p.y <= hi[1] &&
+                           p.z >= lo[2] && p.z <= hi[2];
+      if (in_grid) {
+        const std::size_t q = static_cast<std::size_t>(
+            (index(p.z, 2) * dims[1] + index(p.y, 1)) * dims[0] + index(p.x, 0));
+        for (std::int32_t j = c.cell_start[q]; j < c.cell_start[q + 1]; ++j) {
+          const std::int32_t s = c.cell_seg[static_cast<std::size_t>(j)];
+          const auto& bx = c.boxes[static_cast<std::size_t>(s)];
+          const auto& sq = c.segments[static_cast<std::size_t>(s)];
+          if (p.x < bx[0] || p.x > bx[3] || p.y < bx[1] || p.y > bx[4] || p.z < bx[2] ||
+              p.z > bx[5])
+            continue;
+          if (!c.particle_slaves && std::find(sq.begin(), sq.end(), c.slaves[k]) != sq.end())
+            continue;       // its own face
+          out.push_back(s);  // ascending: a cell's segments are
+        }
+      }
+      c.cand_ptr[k + 1] = static_cast<std::int32_t>(out.size() - before);
     }
-    c.cand.insert(c.cand.end(), c.scratch.begin(), c.scratch.end());
-    c.cand_ptr[k + 1] = static_cast<std::int32_t>(c.cand.size());
-  }
+  });
+  for (std::size_t k = 0; k < nsl; ++k) c.cand_ptr[k + 1] += c.cand_ptr[k];
+  c.cand.resize(static_cast<std::size_t>(c.cand_ptr[nsl]));
+  for (std::size_t ch = 0; ch < nchunk; ++ch)
+    std::copy(c.chunk_cand[ch].begin(), c.chunk_cand[ch].end(),
+              c.cand.begin() + c.cand_ptr[ch * kSearchChunk]);
   if (c.involved.empty()) {
     if (!c.particle_slaves) c.involved = c.slaves;
     for (const auto& q : c.segments) c.involved.insert(c.involved.end(), q.begin(), q.end());
@@ -244,12 +309,14 @@ void surface_contact_search(Model& m, SurfaceContact& c) {
     c.involved.erase(std::unique(c.involved.begin(), c.involved.end()), c.involved.end());
   }
   c.ref.resize(3 * c.involved.size());
-  for (std::size_t k = 0; k < c.involved.size(); ++k) {
-    const Vec3<double> x = node_x(n, c.involved[k]);
-    c.ref[3 * k] = x.x;
-    c.ref[3 * k + 1] = x.y;
-    c.ref[3 * k + 2] = x.z;
-  }
+  run_chunks(exec, pass, c.involved.size(), kSearchChunk, [&](std::size_t b, std::size_t e) {
+    for (std::size_t k = b; k < e; ++k) {
+      const Vec3<double> x = node_x(n, c.involved[k]);
+      c.ref[3 * k] = x.x;
+      c.ref[3 * k + 1] = x.y;
+      c.ref[3 * k + 2] = x.z;
+    }
+  });
   if (c.particle_slaves) {
     c.slave_ref.resize(3 * c.slaves.size());
     for (std::size_t k = 0; k < c.slaves.size(); ++k) {
@@ -276,36 +343,48 @@ void surface_contact_search(Model& m, SurfaceContact& c) {
   c.hit_w.resize(4 * c.slaves.size());
   c.hit_f.resize(3 * c.slaves.size());
   c.hit_pen.resize(c.slaves.size());
+  c.hit_pen0.resize(c.slaves.size());
   ++c.searches;
 }
 
-bool surface_contact_update_search(Model& m, SurfaceContact& c) {
+bool surface_contact_update_search(Model& m, SurfaceContact& c, Executor* exec, int pass) {
   if (c.segment_cap.size() != c.segments.size()) surface_contact_mass_caps(m, c);
   if (c.searches == 0) {
-    surface_contact_search(m, c);
+    surface_contact_search(m, c, exec, pass);
     return true;
   }
+  // has a node (or particle slave) moved more than half the margin since the last search?
+  // (chunks in parallel, each setting only its own flag)
   const NodeStore& n = m.nodes;
   const double lim2 = 0.25 * c.margin * c.margin;
-  for (std::size_t k = 0; k < c.involved.size(); ++k) {
-    const auto i = static_cast<std::size_t>(c.involved[k]);
-    const double dx = n.x[i] - c.ref[3 * k], dy = n.y[i] - c.ref[3 * k + 1],
-                 dz = n.z[i] - c.ref[3 * k + 2];
-    if (dx * dx + dy * dy + dz * dz > lim2) {
-      surface_contact_search(m, c);
-      return true;
-    }
-  }
-  for (std::size_t k = 0; k < c.slave_ref.size() / 3; ++k) {  // particle slaves
-    const Vec3<double> x = slave_x(m, c, k);
-    const double dx = x.x - c.slave_ref[3 * k], dy = x.y - c.slave_ref[3 * k + 1],
-                 dz = x.z - c.slave_ref[3 * k + 2];
-    if (dx * dx + dy * dy + dz * dz > lim2) {
-      surface_contact_search(m, c);
-      return true;
-    }
-  }
-  return false;
+  const std::size_t ni = c.involved.size(), np = c.slave_ref.size() / 3;
+  const std::size_t ci = (ni + kSearchChunk - 1) / kSearchChunk;
+  c.moved.assign(ci + (np + kSearchChunk - 1) / kSearchChunk, 0);
+  run_chunks(exec, pass, ci * kSearchChunk + np, kSearchChunk,
+             [&](std::size_t b, std::size_t e) {
+               std::uint8_t moved = 0;
+               for (std::size_t j = b; j < e && !moved; ++j) {
+                 double dx, dy, dz;
+                 if (j < ci * kSearchChunk) {  // nodes (the last chunk padded)
+                   if (j >= ni) break;
+                   const auto i = static_cast<std::size_t>(c.involved[j]);
+                   dx = n.x[i] - c.ref[3 * j];
+                   dy = n.y[i] - c.ref[3 * j + 1];
+                   dz = n.z[i] - c.ref[3 * j + 2];
+                 } else {  // particle slaves
+                   const std::size_t k = j - ci * kSearchChunk;
+                   const Vec3<double> x = slave_x(m, c, k);
+                   dx = x.x - c.slave_ref[3 * k];
+                   dy = x.y - c.slave_ref[3 * k + 1];
+                   dz = x.z - c.slave_ref[3 * k + 2];
+                 }
+                 moved = dx * dx + dy * dy + dz * dz > lim2;
+               }
+               c.moved[b / kSearchChunk] = moved;
+             });
+  if (std::find(c.moved.begin(), c.moved.end(), std::uint8_t{1}) == c.moved.end()) return false;
+  surface_contact_search(m, c, exec, pass);
+  return true;
 }
 
 namespace {
@@ -334,6 +413,10 @@ Vec3<double> friction_force(double* ft, const Vec3<double>& nrm, const Vec3<doub
 }  // namespace
 
 namespace {
+// how much deeper than its approach in the last step a slave may enter contact and still be
+// resisted from its whole depth (engine/contact.cpp, surface_contact_chunk)
+constexpr double kEntrySlack = 1.5;
+
 // The segment slave k of contact c touches at the current positions (-1: none) and the closest
 // point on it; prev is the segment of the last cycle (-1: none).
 std::int32_t select_segment(const Model& m, const SurfaceContact& c, std::size_t k,
@@ -423,12 +506,6 @@ void surface_contact_chunk(Model& m, SurfaceContact& c, std::uint32_t begin, std
     QuadProjection best;
     const std::int32_t best_seg = select_segment(m, c, k, prev, best);
     if (best_seg < 0) continue;
-    // A slave that was in contact with no segment in the last cycle cannot have come more than
-    // half a margin (an eighth of the mean edge) through a face in one step: a deeper first
-    // contact comes from a change of the surface (an eroded element uncovering the faces
-    // behind it), and its mass-scaled spring would release the depth as a blast. Such a slave
-    // is left free until it is back within that depth.
-    if (prev < 0 && c.thickness - best.gap > 0.5 * c.margin) continue;
     const auto& q = c.segments[static_cast<std::size_t>(best_seg)];
     Vec3<double> vm{0, 0, 0};
     for (int a = 0; a < 4; ++a) {
@@ -451,10 +528,29 @@ void surface_contact_chunk(Model& m, SurfaceContact& c, std::uint32_t begin, std
     }
     const Vec3<double> vrel = slave_v(m, c.particle_slaves, s) - vm;
     const double vn = dot(vrel, best.normal);
-    const double damp = c.damping > 0.0 ? c.damping * 2.0 * std::sqrt(stiff * meff) : 0.0;
-    const double fn = stiff * (c.thickness - best.gap) - damp * std::min(vn, 0.0);
+    // The entry depth: in one step a slave's penetration cannot grow by more than its
+    // approach, |v_n| dt_prev (kEntrySlack and a hundredth of the margin leave room for the
+    // interpolated master velocity and the surface's curvature). A larger jump was not caused
+    // by its motion: a thick contact (a particle's radius) reaching over the edge of a small
+    // segment, a move to another part's face lying deeper, a face uncovered by erosion. The
+    // excess becomes the slave's entry depth, which the spring does not resist: it acts on the
+    // penetration beyond it (its force starts from zero, as with LS-DYNA's IGNORE option), and
+    // the depth shrinks as the slave backs out. A spring loaded at once with the whole jump
+    // would release it as a blast (a 1.3 mm entry of a particle on a rib edge gave its light
+    // nodes 250 m/s in one step; a 3.8 mm jump to the sternum, 99 J).
+    const double pen = c.thickness - best.gap;
+    const double grow = kEntrySlack * std::max(-vn, 0.0) * dt_prev + 0.01 * c.margin;
+    double pen0 = prev >= 0 ? c.hit_pen0[k] + std::max(0.0, pen - c.hit_pen[k] - grow)
+                            : std::max(0.0, pen - grow);
+    pen0 = std::min(pen0, pen);
+    const double depth = pen - pen0;
+    const double damp = c.damping > 0.0 && (depth > 0.0 || pen0 <= 0.0)
+                            ? c.damping * 2.0 * std::sqrt(stiff * meff)
+                            : 0.0;
+    const double fn = stiff * depth - damp * std::min(vn, 0.0);
     c.hit[k] = best_seg;
-    c.hit_pen[k] = c.thickness - best.gap;
+    c.hit_pen[k] = pen;
+    c.hit_pen0[k] = pen0;
     for (int a = 0; a < 4; ++a) c.hit_w[4 * k + static_cast<std::size_t>(a)] = best.w[a];
     Vec3<double> f = fn * best.normal;
     if (c.friction > 0.0) {
@@ -470,7 +566,8 @@ void surface_contact_chunk(Model& m, SurfaceContact& c, std::uint32_t begin, std
 std::int32_t surface_contact_scatter(Model& m, const SurfaceContact& c, double& max_pen) {
   NodeStore& n = m.nodes;
   std::int32_t active = 0;
-  for (std::size_t k = 0; k < c.slaves.size(); ++k) {
+  for (const std::int32_t ka : c.active) {  // ascending; the others have no hit
+    const auto k = static_cast<std::size_t>(ka);
     if (c.hit[k] < 0) continue;
     ++active;
     max_pen = std::max(max_pen, c.hit_pen[k]);

@@ -22,6 +22,7 @@
 #include <utility>
 #include <vector>
 
+#include "engine/executor.hpp"
 #include "engine/model.hpp"
 
 namespace blunt {
@@ -84,16 +85,22 @@ std::vector<std::array<std::int32_t, 4>> exterior_segments(
 // slave and master part, so the contact force derives from a potential on each part); with
 // several master parts the median is taken per part (SurfaceContact::segment_cap: a light part
 // among heavy ones would otherwise get springs beyond its stability bound); damping on the
-// approach velocity as for rigid contact.
+// approach velocity as for rigid contact. A slave whose penetration grows by more than its
+// approach in the last step explains (a thick contact reaching over a segment's edge, a move to
+// a deeper face of another part, a face uncovered by erosion) keeps the excess as its entry
+// depth: the spring acts on the penetration beyond it, so it starts from zero force instead of
+// releasing the depth as a blast.
 // The forces are then scattered serially in slave order: f on the slave, -N_a f on the segment's
 // nodes (deterministic; momentum is conserved to round-off).
-void surface_contact_search(Model& m, SurfaceContact& c);
+void surface_contact_search(Model& m, SurfaceContact& c, Executor* exec = nullptr, int pass = -1);
 // Fills SurfaceContact::segment_cap from the node masses (done by the first update_search).
 void surface_contact_mass_caps(const Model& m, SurfaceContact& c);
 // Redoes the search when needed; returns whether it did.
-bool surface_contact_update_search(Model& m, SurfaceContact& c);
+bool surface_contact_update_search(Model& m, SurfaceContact& c, Executor* exec = nullptr,
+                                   int pass = -1);
 // Narrow phase of the active slaves c.active[begin, end) (those with candidates).
 inline constexpr std::uint32_t kSurfaceChunk = 64;
+inline constexpr std::size_t kSearchChunk = 1024;  // slaves, segments or nodes per search task
 void surface_contact_chunk(Model& m, SurfaceContact& c, std::uint32_t begin, std::uint32_t end,
                            double dt_k, double dt_prev);
 // Adds the chunk results to NodeStore::fc (serial, slave order); returns the active count.

@@ -223,13 +223,17 @@ struct SurfaceContact {
   // search buffers, kept between searches so that a search in the time loop allocates nothing
   // once they have grown to size
   std::vector<std::array<double, 6>> boxes;
-  std::vector<std::pair<std::int64_t, std::int32_t>> cells;  // (cell key, segment), sorted
+  std::vector<double> seg_extent, scratch_d;
+  std::vector<std::int32_t> cell_start, cell_seg;  // segments per grid cell (CSR)
   std::vector<std::int32_t> scratch;
+  std::vector<std::vector<std::int32_t>> chunk_cand;  // candidates found by each search task
+  std::vector<std::uint8_t> moved;                    // per task: a node moved far enough
   // per-slave result of the last cycle
   std::vector<std::int32_t> hit;  // segment, or -1
   std::vector<double> hit_w;      // 4 weights per slave
   std::vector<double> hit_f;      // force on the slave, 3 per slave, N
   std::vector<double> hit_pen;    // penetration beyond the thickness (thickness - gap), m
+  std::vector<double> hit_pen0;   // entry depth, not resisted (engine/contact.cpp), m
 };
 
 // A tied interface: slave nodes bonded to master segments at their initial projection

@@ -66,6 +66,7 @@ Solver::Solver(Model& model, Executor& exec, const SolverOptions& options)
     pass_contact_ = exec_.pass_id("contact.rigid");
     pass_surface_ = exec_.pass_id("contact.surface");
     pass_contact_serial_ = exec_.pass_id("contact.serial");
+    pass_search_ = exec_.pass_id("contact.search");
     contact_chunks_ = make_contact_chunks(model_);
     contact_results_.resize(contact_chunks_.size());
     contact_nodes_ = contact_nodes(model_);
@@ -135,9 +136,8 @@ void Solver::contact_pass() {
   }
   // node-to-segment contacts: search when needed, narrow phase in parallel, serial scatter
   for (SurfaceContact& sc : model_.surface_contacts) {
+    surface_contact_update_search(model_, sc, &exec_, pass_search_);  // timed as contact.search
     t0 = std::chrono::steady_clock::now();
-    surface_contact_update_search(model_, sc);
-    lap();
     cur_surface_ = &sc;
     const std::size_t chunks = (sc.active.size() + kSurfaceChunk - 1) / kSurfaceChunk;
     exec_.run(pass_surface_, chunks, [this](std::size_t c) {

@@ -132,7 +132,7 @@ class Solver {
   std::vector<ContactChunkResult> contact_results_;
   std::vector<std::int32_t> contact_nodes_;
   std::vector<std::size_t> contact_first_;  // first chunk of each contact, and the end
-  int pass_contact_ = -1, pass_surface_ = -1, pass_contact_serial_ = -1;
+  int pass_contact_ = -1, pass_surface_ = -1, pass_contact_serial_ = -1, pass_search_ = -1;
   double wc_acc_ = 0.0, wc_n_ = 0.0, wc_before_ = 0.0;  // contact work, J
   double dt_contact_ = 0.0;  // s, the step of the penalty stiffness (engine/contact.hpp)
   double contact_dt_factor_ = 1.0;  // time-step reduction for the contact springs

@@ -368,6 +368,7 @@ void write_checkpoint(const std::string& path, Solver& s, const HistoryRecorder*
       put(g, "hit_w", sc.hit_w);
       put(g, "hit_f", sc.hit_f);
       put(g, "hit_pen", sc.hit_pen);
+      put(g, "hit_pen0", sc.hit_pen0);
       put(g, "cand_ptr", sc.cand_ptr);
       put(g, "cand", sc.cand);
       put(g, "active", sc.active);
@@ -529,6 +530,7 @@ CheckpointMeta read_checkpoint(const std::string& path, Solver& s, HistoryRecord
     r.get_any(g, "hit_w", sc.hit_w);
     r.get_any(g, "hit_f", sc.hit_f);
     r.get_any(g, "hit_pen", sc.hit_pen);
+    r.get_any(g, "hit_pen0", sc.hit_pen0);
     r.get_any(g, "cand_ptr", sc.cand_ptr);
     r.get_any(g, "cand", sc.cand);
     r.get_any(g, "active", sc.active);
@@ -539,7 +541,7 @@ CheckpointMeta read_checkpoint(const std::string& path, Solver& s, HistoryRecord
     const std::size_t ns = sc.slaves.size();
     const auto nn = static_cast<std::int32_t>(m.num_nodes());
     bool ok = sc.hit.size() == ns && sc.hit_w.size() == 4 * ns && sc.hit_f.size() == 3 * ns &&
-              sc.hit_pen.size() == ns && sc.cand_ptr.size() == ns + 1 &&
+              sc.hit_pen.size() == ns && sc.hit_pen0.size() == ns && sc.cand_ptr.size() == ns + 1 &&
               sc.ref.size() == 3 * sc.involved.size() &&
               sc.slave_ref.size() == (sc.particle_slaves ? 3 * ns : 0) &&
               (sc.ft.empty() || sc.ft.size() == 3 * ns) &&

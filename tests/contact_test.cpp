@@ -504,6 +504,61 @@ TEST(Contact, ErodedElementsLeaveTheSurface) {
   EXPECT_EQ(hits, 0);
 }
 
+// A slave above a 20 mm square segment in the plane z = 0 (nodes of 1 g, the slave of 1 g),
+// thickness 1 mm, margin 0.1 mm: the normal force of the narrow phase with the slave at height
+// z moving at vz, dt = 1 us.
+struct OneSegment {
+  Model m;
+  SurfaceContact c;
+  OneSegment() {
+    m.nodes.resize(5);
+    const double xy[4][2] = {{-0.01, -0.01}, {0.01, -0.01}, {0.01, 0.01}, {-0.01, 0.01}};
+    for (std::size_t i = 0; i < 4; ++i) {
+      m.nodes.x[i] = xy[i][0];
+      m.nodes.y[i] = xy[i][1];
+    }
+    for (std::size_t i = 0; i < 5; ++i) m.nodes.mass[i] = 1e-3;
+    c.segments = {{0, 1, 2, 3}};
+    c.slaves = {4};
+    c.thickness = 1e-3;
+    c.margin = 1e-4;
+    surface_contact_search(m, c);
+  }
+  double force(double z, double vz) {
+    m.nodes.z[4] = z;
+    m.nodes.vz[4] = vz;
+    surface_contact_chunk(m, c, 0, static_cast<std::uint32_t>(c.active.size()), 1e-6, 1e-6);
+    return c.hit[0] >= 0 ? c.hit_f[2] : 0.0;
+  }
+};
+
+TEST(Contact, EntryDepthBeyondTheApproachIsNotReleasedAsABlast) {
+  // k = penalty m_eff / dt^2 = 0.5 * 0.5 g / (1 us)^2; the growth of the penetration a step
+  // may take: 1.5 |v_n| dt + margin / 100
+  const double k = 0.5 * 0.5e-3 / 1e-12, tol = 1e-9 * k, um = 1e-6;
+  {  // an approach at 10 m/s (10 um per step): resisted from its whole depth
+    OneSegment s;
+    EXPECT_EQ(s.force(1.05e-3, -10.0), 0.0);
+    EXPECT_NEAR(s.force(0.995e-3, -10.0), k * 5 * um, tol);
+    EXPECT_NEAR(s.force(0.985e-3, -10.0), k * 15 * um, tol);
+  }
+  {  // at rest, 0.6 mm inside at once (a thick contact reaching over an edge, an uncovered
+     // face): no force for the entry depth, only for what comes on top of it
+    OneSegment s;
+    EXPECT_NEAR(s.force(0.4e-3, 0.0), k * 1 * um, tol);
+    EXPECT_NEAR(s.force(0.39e-3, -10.0), k * 11 * um, tol);
+    // backing out lowers the entry depth; coming back is resisted from there
+    EXPECT_EQ(s.force(0.45e-3, 10.0), 0.0);
+    EXPECT_NEAR(s.force(0.44e-3, -10.0), k * 10 * um, tol);
+  }
+  {  // in contact, then a jump of 0.5 mm in one step at 1 m/s (a move to a deeper face):
+     // only the growth its approach explains is resisted
+    OneSegment s;
+    EXPECT_NEAR(s.force(0.9995e-3, -1.0), k * 0.5 * um, tol);
+    EXPECT_NEAR(s.force(0.4995e-3, -1.0), k * 3 * um, tol);
+  }
+}
+
 std::string error_of(const std::string& text) {
   try {
     read_scene_string(text, "c.toml");
