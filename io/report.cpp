@@ -68,8 +68,9 @@ std::string validation_report(const std::vector<CaseRun>& runs, const ReportInfo
 
   s += "\n## Cost\n\n";
   s += "| case | variant | hexahedra | particles | simulated | cycles | dt first / last [us] | "
-       "threads | wall | ns per element-cycle | paper CPU time (Radioss) | paper / blunt |\n"
-       "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+       "dt set by | threads | wall | ns per element-cycle | ns per particle-cycle (SPH passes) "
+       "| paper CPU time (Radioss) | paper / blunt |\n"
+       "|---|---|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|\n";
   bool partial = false;
   for (const CaseRun& r : runs) {
     // the paper's time is for the whole case: no ratio for a run cut short
@@ -78,16 +79,25 @@ std::string validation_report(const std::vector<CaseRun>& runs, const ReportInfo
     partial = partial || !whole;
     const double paper = whole ? paper_cpu_seconds(r.name, r.variant) : 0.0;
     const double ec = static_cast<double>(r.cycles) * static_cast<double>(r.elements);
-    s += fmt::format("| {} | {} | {} | {} | {:.3g} ms | {} | {:.3f} / {:.3f} | {} | {} | {:.0f} "
-                     "| {} | {} |\n",
+    const double pc = static_cast<double>(r.cycles) * static_cast<double>(r.particles);
+    double sph = 0.0;
+    for (const PassStat& p : r.passes)
+      if (p.name.rfind("sph.", 0) == 0) sph += p.seconds;
+    s += fmt::format("| {} | {} | {} | {} | {:.3g} ms | {} | {:.3f} / {:.3f} | {} | {} | {} | "
+                     "{:.0f} | {} | {} | {} |\n",
                      r.name, r.variant, r.elements, r.particles, 1e3 * r.end_time, r.cycles,
-                     1e6 * r.dt_first, 1e6 * r.dt_last, r.threads, duration(r.wall),
-                     ec > 0 ? 1e9 * r.wall / ec : 0.0, paper > 0 ? duration(paper) : "-",
+                     1e6 * r.dt_first, 1e6 * r.dt_last, r.dt_part.empty() ? "-" : r.dt_part,
+                     r.threads, duration(r.wall), ec > 0 ? 1e9 * r.wall / ec : 0.0,
+                     pc > 0 ? fmt::format("{:.0f}", 1e9 * sph / pc) : std::string("-"),
+                     paper > 0 ? duration(paper) : "-",
                      paper > 0 && r.wall > 0 ? fmt::format("{:.0f}x", paper / r.wall) : "-");
   }
   if (partial)
     s += "\nA run that did not cover the case's whole simulated time (6, 10, 8 ms) has no "
          "comparison with the paper.\n";
+  s += "\nNo mass scaling: every run takes the stable step of its model (`dt set by`: the part "
+       "with the smallest element step at the first cycle). ns per element-cycle is the whole "
+       "wall time over hexahedra x cycles.\n";
   s += "\nThe paper's times are CPU times on an unstated machine and core count, for models of "
        "37 000 bricks and 26 265 particles (SurHUByx) or 77 800 shells, 36 600 bricks and "
        "109 000 particles (HUByx); blunt's are wall times of its own procedural models on the "
@@ -107,6 +117,15 @@ std::string validation_report(const std::vector<CaseRun>& runs, const ReportInfo
                      r.energy.sph_internal, r.energy.eroded, r.energy.num_eroded,
                      r.energy.hourglass, r.energy.contact, r.energy.external_work, r.energy.error,
                      100.0 * r.energy.relative_error);
+    // the usual quality check of one-point elements: hourglass energy within ~10 % of the
+    // energy put in (here the impactor's kinetic energy)
+    const double e_in = 0.5 * r.m.mass * r.m.v0 * r.m.v0;
+    if (e_in > 0.0 && r.energy.hourglass > 0.1 * e_in)
+      s += fmt::format("- warning: hourglass energy {:.3g} J is {:.0f} % of the impactor's {:.3g} J "
+                       "(above the usual 10 %): the one-point elements deform much in "
+                       "hourglass modes; a finer mesh or stiffer hourglass control is needed for "
+                       "a converged response.\n\n",
+                       r.energy.hourglass, 100.0 * r.energy.hourglass / e_in, e_in);
     double total = 0.0;
     for (const PassStat& p : r.passes) total += p.seconds;
     s += "| pass | calls | time [s] | share | us per cycle |\n|---|---:|---:|---:|---:|\n";

@@ -26,6 +26,7 @@ struct CaseRun {
   double end_time = 0.0;  // s, simulated
   double wall = 0.0;      // s
   double dt_first = 0.0, dt_last = 0.0;  // s
+  std::string dt_part;                    // what set the first stable step
   std::vector<PassStat> passes;
   EnergyBalance energy;
   std::size_t elements = 0, particles = 0, nodes = 0;

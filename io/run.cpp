@@ -71,6 +71,7 @@ RunResult ModelRun::run() {
     bool done = restarted_ && solver.finished();
     while (!done) {
       solver.step();
+      if (res.dt_part_first.empty()) res.dt_part_first = dt_part_name(solver);
       const bool last = solver.finished();
       if (last || solver.time() >= next_sample_ - 1e-9 * interval) {
         res.final_energy = histories_.sample(solver);
@@ -125,10 +126,18 @@ RunResult ModelRun::run() {
     }
   }
   res.time = solver.time();
+  res.dt_part_last = dt_part_name(solver);
   res.wall_seconds = wall();
   res.passes = exec_->stats();
   res.histories = std::move(histories_);
   return res;
+}
+
+std::string dt_part_name(const Solver& s) {
+  const int p = s.dt_limiting_part();
+  if (p == -2) return "SPH particles";
+  if (p < 0 || static_cast<std::size_t>(p) >= s.model().registry.parts.size()) return "-";
+  return s.model().registry.parts[static_cast<std::size_t>(p)].name;
 }
 
 RunResult run_model(BuiltScene& scene, const RunConfig& cfg) {

@@ -56,6 +56,9 @@ struct RunResult {
   bool stopped = false;    // stopped early (interrupt or stop_at_cycle), checkpoint written
   int signal = 0;          // the interrupt's value when it stopped the run
   double time = 0.0;       // s, simulated time reached
+  // what sets the stable time step (a part's name, "SPH particles", or "-" for a fixed step or
+  // none) at the first cycle of this run and at its end; blunt never scales masses
+  std::string dt_part_first, dt_part_last;
   std::string checkpoint;  // the checkpoint written last (empty: none)
   std::size_t num_elements = 0;
   std::size_t num_nodes = 0;
@@ -91,5 +94,8 @@ class ModelRun {
 };
 
 RunResult run_model(BuiltScene& scene, const RunConfig& cfg);
+
+// The part that limits the solver's stable step now: its name, "SPH particles", or "-".
+std::string dt_part_name(const Solver& s);
 
 }  // namespace blunt

@@ -114,8 +114,15 @@ TEST(BirCase, CsvAndReportCarryTheNumbers) {
   run.end_time = 6e-3;  // the whole case: compared with the paper
   run.cycles = 1000;
   run.elements = 37000;
+  run.particles = 26000;
+  run.dt_part = "ribs";
+  run.passes = {{"hex.internal_force", 1000, 40.0}, {"sph.rate", 1000, 13.0},
+                {"sph.force", 1000, 13.0}};
   ReportInfo info;
   const std::string md = validation_report({run}, info);
+  EXPECT_NE(md.find("No mass scaling"), std::string::npos);
+  // dt set by the ribs; 26 s of SPH passes over 1000 cycles of 26 000 particles: 1000 ns
+  EXPECT_NE(md.find("| ribs | 1 | 1 min 40 s | 2703 | 1000 |"), std::string::npos) << md;
   EXPECT_NE(md.find("Corridor data not supplied"), std::string::npos);
   EXPECT_NE(md.find("360x"), std::string::npos);  // the paper's 10 h for case A over 100 s
   EXPECT_DOUBLE_EQ(paper_cpu_seconds("B", "hubyx"), 15 * 3600.0 + 20 * 60.0);

@@ -90,6 +90,25 @@ std::string summary_text(const RunResult& r, const RunArgs& a, const Model& m) {
                    r.first_cycle > 0 ? fmt::format(" ({} in this run)", r.cycles - r.first_cycle)
                                      : std::string(),
                    r.wall_seconds, elem_cycles > 0 ? 1e9 * r.wall_seconds / elem_cycles : 0.0);
+  {
+    const int dtc = r.histories.column("dt");
+    const std::size_t rows = r.histories.num_rows();
+    if (dtc >= 0 && rows > 1)
+      s += fmt::format("time step: {:.4g} us at the start (set by {}), {:.4g} us at the end (set "
+                       "by {}); no mass scaling\n",
+                       1e6 * r.histories.at(1, static_cast<std::size_t>(dtc)), r.dt_part_first,
+                       1e6 * r.histories.at(rows - 1, static_cast<std::size_t>(dtc)),
+                       r.dt_part_last);
+  }
+  if (m.particles.size() > 0 && r.cycles > r.first_cycle) {
+    double sph = 0.0;
+    for (const PassStat& p : r.passes)
+      if (p.name.rfind("sph.", 0) == 0) sph += p.seconds;
+    s += fmt::format("SPH passes: {:.4g} s, {:.1f} ns per particle-cycle\n", sph,
+                     1e9 * sph /
+                         (static_cast<double>(r.cycles - r.first_cycle) *
+                          static_cast<double>(m.particles.size())));
+  }
   s += fmt::format("{:<22}{:>10}{:>12}{:>8}{:>16}\n", "pass", "calls", "time [s]", "share",
                    "ns/elem-cycle");
   for (const PassStat& p : r.passes) {
@@ -428,6 +447,7 @@ int cmd_validate(const ValidateArgs& a) {
       cr.wall = rec.result.wall_seconds;
       cr.dt_first = rec.dt_first;
       cr.dt_last = rec.dt_last;
+      cr.dt_part = rec.result.dt_part_first;
       cr.passes = rec.result.passes;
       cr.energy = rec.result.final_energy;
       cr.elements = rec.elements;
