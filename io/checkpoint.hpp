@@ -68,7 +68,7 @@
 
 namespace blunt {
 
-inline constexpr std::int64_t kCheckpointSchemaVersion = 2;  // 2: contact entry depths (hit_pen0)
+inline constexpr std::int64_t kCheckpointSchemaVersion = 2;  // 2: contact entry depths (hit_pen0), shells and rotations
 
 struct CheckpointMeta {
   std::string scene_text;        // the scene file text
