@@ -22,7 +22,15 @@ void run_chunks(Executor* exec, int pass, std::size_t n, std::size_t chunk, F&& 
     for (std::size_t b = 0; b < n; b += chunk) body(b, std::min(b + chunk, n));
     return;
   }
-  exec->run(pass, nc, [&](std::size_t i) { body(i * chunk, std::min((i + 1) * chunk, n)); });
+  // why one pointer: a std::function holding more than two pointers allocates, and this runs
+  // every cycle (the search check)
+  struct Ctx {
+    F* body;
+    std::size_t n, chunk;
+  } ctx{&body, n, chunk};
+  exec->run(pass, nc, [p = &ctx](std::size_t i) {
+    (*p->body)(i * p->chunk, std::min((i + 1) * p->chunk, p->n));
+  });
 }
 }  // namespace
 
