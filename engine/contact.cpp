@@ -47,7 +47,8 @@ std::vector<ContactChunk> make_contact_chunks(const Model& m) {
 
 std::vector<std::array<std::int32_t, 4>> exterior_segments(const Model& m,
                                                            const std::vector<int>& parts,
-                                                           std::vector<ElementRef>* elements) {
+                                                           std::vector<ElementRef>* elements,
+                                                           std::vector<double>* offsets) {
   auto sorted_key = [](std::array<std::int32_t, 4> k) {
     std::sort(k.begin(), k.end());
     return k;
@@ -71,7 +72,22 @@ std::vector<std::array<std::int32_t, 4>> exterior_segments(const Model& m,
           if (count[sorted_key(face(g, e, f))] == 1) {
             out.push_back(face(g, e, f));
             if (elements) elements->push_back({gi, static_cast<std::int32_t>(e)});
+            if (offsets) offsets->push_back(0.0);
           }
+    }
+  // shells: both faces, at half the thickness from the mid-surface (ElementRef::group < 0 marks
+  // shell group -group - 1)
+  for (int p : parts)
+    for (int gi : m.registry.parts[static_cast<std::size_t>(p)].shell_groups) {
+      const ShellGroup& g = m.shells[static_cast<std::size_t>(gi)];
+      for (std::size_t e = 0; e < g.num_elem; ++e) {
+        const std::array<std::int32_t, 4> q{g.conn[0][e], g.conn[1][e], g.conn[2][e], g.conn[3][e]};
+        for (const auto& side : {q, std::array<std::int32_t, 4>{q[0], q[3], q[2], q[1]}}) {
+          out.push_back(side);
+          if (elements) elements->push_back({-gi - 1, static_cast<std::int32_t>(e)});
+          if (offsets) offsets->push_back(0.5 * g.control.thickness);
+        }
+      }
     }
   return out;
 }
@@ -123,6 +139,12 @@ void add_slave_force(Model& m, bool particles, std::int32_t j, const Vec3<double
 
 namespace {
 
+// The part of a segment's element (hexahedron, or shell: group < 0).
+int segment_part(const Model& m, const ElementRef& er) {
+  return er.group >= 0 ? m.groups[static_cast<std::size_t>(er.group)].part
+                       : m.shells[static_cast<std::size_t>(-er.group - 1)].part;
+}
+
 // The median mass of the nodes of the segments (of those whose element is in `part`, if >= 0).
 double median_node_mass(const NodeStore& n, const std::vector<std::array<std::int32_t, 4>>& segs,
                         const std::vector<int>* seg_part, int part) {
@@ -143,7 +165,7 @@ void per_part_caps(const Model& m, SurfaceContact& c) {
   std::vector<int> seg_part(ns);
   std::vector<int> parts;
   for (std::size_t s = 0; s < ns; ++s) {
-    seg_part[s] = m.groups[static_cast<std::size_t>(c.segment_elements[s].group)].part;
+    seg_part[s] = segment_part(m, c.segment_elements[s]);
     parts.push_back(seg_part[s]);
   }
   std::sort(parts.begin(), parts.end());
@@ -195,19 +217,27 @@ void surface_contact_search(Model& m, SurfaceContact& c, Executor* exec, int pas
       c.k_element.assign(ns, 0.0);
       for (std::size_t s = 0; s < ns && !c.segment_elements.empty(); ++s) {
         const ElementRef& er = c.segment_elements[s];
-        const HexGroup& g = m.groups[static_cast<std::size_t>(er.group)];
-        const double bulk =
-            std::visit([](const auto& mp) { return mp.bulk_modulus(); }, g.material);
         const auto& q = c.segments[s];
         const Vec3<double> a2 =
             cross(node_x(n, q[2]) - node_x(n, q[0]), node_x(n, q[3]) - node_x(n, q[1]));
         const double area = 0.5 * std::sqrt(dot(a2, a2));
-        c.k_element[s] =
-            c.element_scale * bulk * area * area / g.vol0[static_cast<std::size_t>(er.index)];
+        auto bulk_of = [](const MaterialParams& mat) {
+          return std::visit([](const auto& mp) { return mp.bulk_modulus(); }, mat);
+        };
+        if (er.group >= 0) {
+          const HexGroup& g = m.groups[static_cast<std::size_t>(er.group)];
+          c.k_element[s] = c.element_scale * bulk_of(g.material) * area * area /
+                           g.vol0[static_cast<std::size_t>(er.index)];
+        } else {  // a shell: volume A t
+          const ShellGroup& g = m.shells[static_cast<std::size_t>(-er.group - 1)];
+          c.k_element[s] = c.element_scale * bulk_of(g.material) * area / g.control.thickness;
+        }
       }
     }
   }
-  const double infl = c.thickness + c.margin;
+  double max_offset = 0.0;  // shells' faces lie this far from the segments (their mid-surface)
+  for (const double o : c.segment_offset) max_offset = std::max(max_offset, o);
+  const double infl = c.thickness + c.margin + max_offset;
   c.boxes.resize(ns);
   std::vector<double>& extent = c.seg_extent;
   extent.resize(ns);
@@ -443,10 +473,20 @@ std::int32_t select_segment(const Model& m, const SurfaceContact& c, std::size_t
     const auto seg = static_cast<std::size_t>(c.cand[static_cast<std::size_t>(j)]);
     if (!c.segment_elements.empty()) {  // an eroded element has left the surface
       const ElementRef& er = c.segment_elements[seg];
-      const HexGroup& g = m.groups[static_cast<std::size_t>(er.group)];
-      if (g.alive_state >= 0 && g.state(g.alive_state, static_cast<std::size_t>(er.index)) == 0.0)
+      if (er.group >= 0) {
+        const HexGroup& g = m.groups[static_cast<std::size_t>(er.group)];
+        if (g.alive_state >= 0 &&
+            g.state(g.alive_state, static_cast<std::size_t>(er.index)) == 0.0)
+          continue;
+      } else if (!m.shells[static_cast<std::size_t>(-er.group - 1)].alive(
+                     static_cast<std::size_t>(er.index))) {
         continue;
+      }
     }
+    // a shell's face lies `off` from its mid-surface (the segment); a slave counts against the
+    // face of the side it is on only (not through the mid-surface)
+    const double off = c.segment_offset.empty() ? 0.0 : c.segment_offset[seg];
+    const double reach_seg = off > 0.0 ? std::min(reach, off) : reach;
     const auto& q = c.segments[seg];
     const Vec3<double> x[4] = {node_x(n, q[0]), node_x(n, q[1]), node_x(n, q[2]), node_x(n, q[3])};
     {  // cheap rejection first: the distance to the plane through the centroid with the normal
@@ -457,11 +497,11 @@ std::int32_t select_segment(const Model& m, const SurfaceContact& c, std::size_t
         const Vec3<double> u = (1.0 / len) * nd;
         const Vec3<double> ctr = 0.25 * (x[0] + x[1] + x[2] + x[3]);
         const double warp = std::abs(dot(x[0] - ctr, u)) + std::abs(dot(x[1] - ctr, u));
-        const double d = dot(p - ctr, u);
-        if (d - warp >= c.thickness || d + warp <= -reach) continue;
+        const double d = dot(p - ctr, u) - off;
+        if (d - warp >= c.thickness || d + warp <= -reach_seg) continue;
       }
     }
-    const QuadProjection pr = project_on_quad(x, p);
+    QuadProjection pr = project_on_quad(x, p);
     // A segment counts where the node projects into it (the closest point is the foot of the
     // normal) with the gap within the thickness but not beyond the reach. Just outside the segment
     // (a lateral offset up to a quarter of the margin, an eighth of the mean edge) it still counts
@@ -472,7 +512,8 @@ std::int32_t select_segment(const Model& m, const SurfaceContact& c, std::size_t
     const double lateral2 = pr.distance * pr.distance - pr.gap * pr.gap;
     const bool inside = pr.distance <= std::abs(pr.gap) * (1.0 + 1e-9) + 1e-12 * c.margin;
     const bool near = lateral2 <= 0.0625 * c.margin * c.margin;
-    if (!((inside && pr.gap < c.thickness) || (near && pr.gap < 0.0)) || !(pr.gap > -reach))
+    pr.gap -= off;  // from here on, the gap to the face
+    if (!((inside && pr.gap < c.thickness) || (near && pr.gap < 0.0)) || !(pr.gap > -reach_seg))
       continue;
     // Just outside, only the segment it was on in the last cycle: a node that slides over the
     // edge keeps its contact, but one that arrives under a convex corner (below the bottom
@@ -616,7 +657,7 @@ TiedInterface make_tie(Model& m, const std::string& name,
       const auto& q = segments[static_cast<std::size_t>(sc.cand[static_cast<std::size_t>(j)])];
       const Vec3<double> x[4] = {node_x(n, q[0]), node_x(n, q[1]), node_x(n, q[2]),
                                  node_x(n, q[3])};
-      const QuadProjection pr = project_on_quad(x, p);
+      QuadProjection pr = project_on_quad(x, p);
       if (best_seg < 0 || pr.distance < best.distance) {
         best = pr;
         best_seg = sc.cand[static_cast<std::size_t>(j)];

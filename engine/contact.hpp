@@ -43,7 +43,8 @@ inline constexpr std::uint32_t kContactChunk = 512;
 std::vector<ContactChunk> make_contact_chunks(const Model& m);
 
 // Nodes on the exterior surface of the given parts: on a hexahedron face that no other element
-// of the model shares (so a face bonded to another part is not exterior). Sorted, unique.
+// of the model shares (so a face bonded to another part is not exterior), or of a shell.
+// Sorted, unique.
 std::vector<std::int32_t> exterior_nodes(const Model& m, const std::vector<int>& parts);
 
 // Initial penetrations of a contact at the current positions: slave nodes closer to the master
@@ -61,9 +62,12 @@ PenetrationReport contact_penetrations(const Model& m, std::size_t c, bool moves
 PenetrationReport surface_contact_penetrations(Model& m, std::size_t c, bool moves = false);
 
 // The exterior quadrilateral faces of the given parts, node order outward (counter-clockwise
-// seen from outside).
+// seen from outside); for shell parts each shell twice, once per side (ElementRef::group is then
+// -1 - the shell group), at the offset of half the thickness from the mid-surface (`offsets`,
+// 0 for hexahedron faces).
 std::vector<std::array<std::int32_t, 4>> exterior_segments(
-    const Model& m, const std::vector<int>& parts, std::vector<ElementRef>* elements = nullptr);
+    const Model& m, const std::vector<int>& parts, std::vector<ElementRef>* elements = nullptr,
+    std::vector<double>* offsets = nullptr);
 
 // ---- node-to-segment contact between deformable parts (SurfaceContact) ----
 //

@@ -249,6 +249,10 @@ struct SurfaceContact {
   std::string name;
   std::vector<std::array<std::int32_t, 4>> segments;  // master segments, outward
   std::vector<ElementRef> segment_elements;           // the element each segment bounds
+                                                      // (group < 0: shell group -group - 1)
+  // per segment, the distance of its face from it (a shell's half thickness: its segments are
+  // the mid-surface, once per side); empty: 0 (hexahedron faces)
+  std::vector<double> segment_offset;
   std::vector<std::int32_t> slaves;                   // sorted, unique
   bool particle_slaves = false;  // slaves are SPH particles (Model::particles), not nodes
   // Penalty stiffness: Mass, k = penalty m_eff / dt0^2 (engine/contact.hpp); Element, k =

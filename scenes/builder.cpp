@@ -445,15 +445,18 @@ BuiltScene build_scene_moved(const SceneSpec& spec, const NodeMoves& moves) {
                    c.slaves.end());
     std::vector<std::array<std::int32_t, 4>> segs;
     std::vector<ElementRef> elems;
+    std::vector<double> offs;
     for (std::size_t s = 0; s < c.segments.size(); ++s) {
       bool bonded = false;
       for (const std::int32_t j : c.segments[s]) bonded = bonded || tied[static_cast<std::size_t>(j)];
       if (bonded) continue;
       segs.push_back(c.segments[s]);
       if (!c.segment_elements.empty()) elems.push_back(c.segment_elements[s]);
+      if (!c.segment_offset.empty()) offs.push_back(c.segment_offset[s]);
     }
     c.segments = std::move(segs);
     c.segment_elements = std::move(elems);
+    c.segment_offset = std::move(offs);
   };
   for (const ContactSpec& cs : spec.contacts) {
     // the penalty settings every kind of contact shares (a slave radius adds to the thickness)
@@ -469,7 +472,7 @@ BuiltScene build_scene_moved(const SceneSpec& spec, const NodeMoves& moves) {
       if (!cs.master_parts.empty()) {
         SurfaceContact c;
         c.name = part_names(cs.master_parts);
-        c.segments = exterior_segments(m, cs.master_parts, &c.segment_elements);
+        c.segments = exterior_segments(m, cs.master_parts, &c.segment_elements, &c.segment_offset);
         c.slaves = pts;
         c.particle_slaves = true;
         penalty_settings(c, radius);
@@ -491,12 +494,16 @@ BuiltScene build_scene_moved(const SceneSpec& spec, const NodeMoves& moves) {
                      const std::vector<std::int32_t>& slave_nodes) {
         SurfaceContact c;
         c.name = part_names(masters);
-        c.segments = exterior_segments(m, masters, &c.segment_elements);
+        c.segments = exterior_segments(m, masters, &c.segment_elements, &c.segment_offset);
         c.slaves = slave_nodes.empty() ? exterior_nodes(m, slaves) : slave_nodes;
         untie(c);
         if (c.slaves.empty() || c.segments.empty())
           fail(cs.loc, "the contact has no slave nodes or no segments");
-        penalty_settings(c, 0.0);
+        // shell slaves: their faces lie half their thickness from their nodes
+        double half = 0.0;
+        for (const int p : slaves)
+          half = std::max(half, 0.5 * m.registry.parts[static_cast<std::size_t>(p)].thickness);
+        penalty_settings(c, half);
         c.stiffness = cs.stiffness == "element" ? SurfaceContact::Stiffness::Element
                       : cs.stiffness == "max"   ? SurfaceContact::Stiffness::Max
                                                 : SurfaceContact::Stiffness::Mass;

@@ -559,6 +559,73 @@ TEST(Contact, EntryDepthBeyondTheApproachIsNotReleasedAsABlast) {
   }
 }
 
+// A 10 mm steel cube striking a 2 mm steel shell plate (its mid-surface at z = 0) at 5 m/s,
+// from above or from below (the contact takes both faces of each shell), or the plate falling
+// on the cube (the plate's nodes as slaves, their faces half the thickness away).
+std::string shell_contact_scene(bool from_below, bool shell_slaves) {
+  const double z0 = from_below ? -11.05 : 1.05;  // the cube 0.05 mm from the plate's face
+  const double v = from_below ? 5.0 : -5.0;
+  std::string t = "[run]\nend_time = \"30 us\"\n\n"
+                  "[materials.steel]\nmodel = \"elastic\"\ndensity = \"7850 kg/m^3\"\n"
+                  "young_modulus = \"210 GPa\"\npoisson_ratio = 0.3\n\n"
+                  "[parts.plate]\nmaterial = \"steel\"\nelement = \"shell\"\n"
+                  "thickness = \"2 mm\"\nplate = { origin = [\"-20 mm\", \"-20 mm\", \"0 mm\"], "
+                  "edge1 = [\"40 mm\", \"0 mm\", \"0 mm\"], edge2 = [\"0 mm\", \"40 mm\", \"0 mm\"], "
+                  "divisions = [8, 8] }\n\n"
+                  "[parts.cube]\nmaterial = \"steel\"\nblock = { origin = [\"-5 mm\", \"-5 mm\", \"" +
+                  std::to_string(z0) + " mm\"], size = [\"10 mm\", \"10 mm\", \"10 mm\"], "
+                  "divisions = [2, 2, 2] }\n\n[[contact]]\n";
+  t += shell_slaves ? "master_parts = \"cube\"\nslave_parts = \"plate\"\n"
+                    : "master_parts = \"plate\"\nslave_parts = \"cube\"\n";
+  t += "two_way = false\n\n[[initial_velocity]]\npart = \"" +
+       std::string(shell_slaves ? "plate" : "cube") + "\"\nvelocity = [\"0 m/s\", \"0 m/s\", \"" +
+       std::to_string(shell_slaves ? -v : v) + " m/s\"]\n";
+  return t;
+}
+
+TEST(Contact, ShellSegmentsOnBothSidesAtHalfTheirThickness) {
+  for (const bool below : {false, true})
+    for (const bool shell_slaves : {false, true}) {
+      if (below && shell_slaves) continue;
+      SCOPED_TRACE(std::string(below ? "from below" : "from above") +
+                   (shell_slaves ? ", plate nodes as slaves" : ""));
+      BuiltScene s = build_scene(read_scene_string(shell_contact_scene(below, shell_slaves), "s.toml"));
+      ASSERT_EQ(s.model.surface_contacts.size(), 1u);
+      Executor ex(1);
+      Solver solver(s.model, ex, s.options);
+      const NodeStore& n = s.model.nodes;
+      const Part& cube = s.model.registry.parts[static_cast<std::size_t>(s.model.registry.find_part("cube"))];
+      const Part& plate = s.model.registry.parts[static_cast<std::size_t>(s.model.registry.find_part("plate"))];
+      auto momentum = [&] {
+        double p = 0.0;
+        for (std::size_t i = 0; i < n.size(); ++i) p += n.mass[i] * n.vz[i];
+        return p;
+      };
+      const double p0 = momentum();
+      double closest = 1e9;  // the cube's nearest approach to the plate's mid-surface, m
+      for (int k = 0; !solver.finished(); ++k) {
+        solver.step();
+        double zc = below ? -1e9 : 1e9, zp = below ? 1e9 : -1e9;
+        for (const std::int32_t i : cube.nodes)
+          zc = below ? std::max(zc, n.z[static_cast<std::size_t>(i)]) : std::min(zc, n.z[static_cast<std::size_t>(i)]);
+        for (const std::int32_t i : plate.nodes)
+          zp = below ? std::min(zp, n.z[static_cast<std::size_t>(i)]) : std::max(zp, n.z[static_cast<std::size_t>(i)]);
+        closest = std::min(closest, std::abs(zc - zp));
+      }
+      // the face is 1 mm from the mid-surface: the cube stops short of it, within a fraction of
+      // the step's penetration, and never reaches the mid-surface
+      EXPECT_GT(closest, 0.8e-3);
+      EXPECT_LT(closest, 1.0e-3);
+      // the struck part took a good share of the momentum, in the direction of the strike
+      double pm = 0.0;
+      for (const std::int32_t i : (shell_slaves ? cube : plate).nodes)
+        pm += n.mass[static_cast<std::size_t>(i)] * n.vz[static_cast<std::size_t>(i)];
+      EXPECT_GT(pm / p0, 0.1);
+      EXPECT_NEAR(momentum(), p0, 1e-10 * std::abs(p0));
+      EXPECT_LT(std::abs(solver.energy().relative_error), 0.02);
+    }
+}
+
 std::string error_of(const std::string& text) {
   try {
     read_scene_string(text, "c.toml");
