@@ -259,19 +259,37 @@ BendingResult run_three_point_bending(const MaterialParams& mat, const BendingTe
   if (t.layers == 0) t.layers = 2 * static_cast<int>(std::lround(2.0 * t.span / t.diameter));
   if (t.layers % 2 != 0 || t.layers < 4)
     throw InputError("three-point bending: layers must be even and at least 4");
+  if (t.core_cells < 2 || t.core_cells % 2 != 0 || t.ring_cells < 1)  // why: a node on the axis
+    throw InputError("three-point bending: core_cells must be even, ring_cells at least 1");
+  const bool shell = t.cortical.has_value();
+  const double th = t.cortical_thickness;
+  if (shell && !(th > 0.0 && th < t.diameter))
+    throw InputError("three-point bending: the cortical thickness must be in (0, diameter)");
   BendingResult res;
   small_strain_moduli(mat, res.young, res.poisson);
-  const double r = 0.5 * t.diameter, l = t.span;
+  const double r = 0.5 * t.diameter, l = t.span, dia = t.diameter;
   const double area = std::numbers::pi * r * r;
-  const double inertia = std::numbers::pi * std::pow(t.diameter, 4) / 64.0;
-  const double shear = res.young / (2.0 * (1.0 + res.poisson));
+  const double inertia = std::numbers::pi * std::pow(dia, 4) / 64.0;
   const double kappa = 6.0 * (1.0 + res.poisson) / (7.0 + 6.0 * res.poisson);  // circle
-  res.euler_bernoulli = 48.0 * res.young * inertia / (l * l * l);
-  res.timoshenko =
-      1.0 / (1.0 / res.euler_bernoulli + l / (4.0 * kappa * shear * area));
-  const double rho = density_of(mat);
-  const double omega1 =
-      std::pow(std::numbers::pi / l, 2) * std::sqrt(res.young * inertia / (rho * area));
+  // E I, kappa G A and the mass per length of the section as modelled (specimen.hpp)
+  double rigidity = res.young * inertia;
+  double shear_rigidity = kappa * res.young / (2.0 * (1.0 + res.poisson)) * area;
+  double line_mass = density_of(mat) * area;
+  if (shell) {
+    double e_cor, nu_cor;
+    small_strain_moduli(*t.cortical, e_cor, nu_cor);
+    const double i_shell =
+        std::numbers::pi / 64.0 * (std::pow(dia + th, 4) - std::pow(dia - th, 4));
+    const double a_shell = std::numbers::pi * dia * th;  // the annulus d - t .. d + t
+    const double kappa_tube = 2.0 * (1.0 + nu_cor) / (4.0 + 3.0 * nu_cor);  // thin tube (Cowper)
+    rigidity += e_cor * i_shell;
+    shear_rigidity += kappa_tube * e_cor / (2.0 * (1.0 + nu_cor)) * a_shell;
+    line_mass += density_of(*t.cortical) * a_shell;
+  }
+  res.rigidity = rigidity;
+  res.euler_bernoulli = 48.0 * rigidity / (l * l * l);
+  res.timoshenko = 1.0 / (1.0 / res.euler_bernoulli + l / (4.0 * shear_rigidity));
+  const double omega1 = std::pow(std::numbers::pi / l, 2) * std::sqrt(rigidity / line_mass);
   const double t_load = t.periods * 2.0 * std::numbers::pi / omega1;
   const double delta = t.deflection > 0.0 ? t.deflection : l / 400.0;
   const double t_ramp = 0.5 * t_load;
@@ -286,8 +304,25 @@ BendingResult run_three_point_bending(const MaterialParams& mat, const BendingTe
   for (int k = 0; k <= t.layers; ++k)
     frames.push_back({{-0.5 * l + l * k / t.layers, 0.0, 0.0}, {0.0, 1.0, 0.0}, {0.0, 0.0, 1.0}});
   const std::vector<std::int32_t> ids = add_swept_disc(b, part, disc, frames);
-  Model m = b.build();
   const std::size_t nd = disc.nodes.size();
+  if (shell) {
+    ShellControl sc;
+    sc.thickness = th;
+    sc.hourglass = t.cortical_hourglass;
+    const int cortex = b.add_shell_part("cortex", "cortex", *t.cortical, sc);
+    // the outer faces of the ring: boundary nodes j, j + 1 (counter-clockwise in (u, v)) of
+    // sections k, k + 1; with the sweep along u x v = x the normal of this order is outward
+    const std::size_t nb = disc.boundary.size();
+    for (int k = 0; k < t.layers; ++k)
+      for (std::size_t j = 0; j < nb; ++j) {
+        auto at = [&](int layer, std::size_t jj) {
+          return ids[nd * static_cast<std::size_t>(layer) +
+                     static_cast<std::size_t>(disc.boundary[jj % nb])];
+        };
+        b.add_shell(cortex, {at(k, j), at(k, j + 1), at(k + 1, j + 1), at(k + 1, j)});
+      }
+  }
+  Model m = b.build();
   auto section = [&](int k) {
     return std::vector<std::int32_t>(ids.begin() + static_cast<long>(nd * k),
                                      ids.begin() + static_cast<long>(nd * (k + 1)));
@@ -300,9 +335,11 @@ BendingResult run_three_point_bending(const MaterialParams& mat, const BendingTe
   add_axial_bc(m, "ends", ends, kDofZ, 0.0, 0.0);
   // why x: the mid-span section stays plane by symmetry; mid_axis: no lateral motion or twist
   add_axial_bc(m, "mid", mid, kDofX | kDofZ, -v, t_ramp);
+  m.velocity_bcs.back().rot_dofs = kDofY | kDofZ;  // shell nodes: the mirror symmetry's
   add_axial_bc(m, "mid_axis", mid_axis, kDofY, 0.0, 0.0);
   apply_velocity_bcs(m);
   res.elements = m.num_elements();
+  res.shells = m.num_shells();
 
   Executor exec(t.threads);
   SolverOptions opt;

@@ -5,8 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <string>
 
 #include "engine/error.hpp"
@@ -219,6 +221,72 @@ TEST(Bending, HomogenisedBoneAndResinEquivalentHaveTheSameStiffness) {
   EXPECT_NEAR(r.stiffness / b.stiffness, 1.0, 0.03);
   EXPECT_NEAR(b.stiffness / b.euler_bernoulli, 1.0, 0.10);
   EXPECT_NEAR(r.stiffness / r.euler_bernoulli, 1.0, 0.10);
+}
+
+// The homogenisation checked end to end (Chaufer et al. 2023, Sec. 2.1-2.2): three-point bending
+// of a rib of HUByx's section, a cortical shell (Table 1: E_cor 9374 MPa) glued on a trabecular
+// brick core (E_tra 1800 MPa), of its homogenised solid on the core diameter (Eq. 1, D_sub = d,
+// io/homogenize.hpp) and of its resin equivalent (Table 2: 2225 MPa) with Eq. 5's diameter:
+// the same F/delta within 5 %, each within 10 % of 48 E I / L^3.
+// The rib: scenes/homogenize_surhubyx.toml's, core d = 7.62 mm inside D = 10 mm, so a cortical
+// thickness t = (D - d) / 2 = 1.19 mm. The shell is modelled on the core's surface
+// (scenes/specimen.hpp), so Eq. 1 is taken for that section: Eq. 3's I_cor becomes the annulus
+// d - t .. d + t, Eq. 2's I_tra and I_sub (Eq. 1's D_sub = d) stay pi d^4 / 64 (written out here:
+// io/homogenize.hpp's homogenize() takes Eq. 3's annulus d .. D). E_sub is then 13.8 GPa, not
+// Table 1's 20.2 GPa (which has the cortex outside the core, up to D). Without the shell the core
+// alone is 7.7 times softer than (b); on the other test's mesh (span 90 mm) (b) is 12 % stiffer.
+// Mesh: 16 faces around (core_cells 4, ring_cells 1: flat one-point facets 4 % short of the
+// tube's I; the 8 of the other test's mesh make an octagon 17 % short), the same hourglass
+// stiffness 0.05 for hexahedra and shells, loading over 2.5 periods of the first mode (F/delta
+// within 0.1 % of 10 periods'). The composite's shear flexibility is larger than its
+// homogenised solid's (Eq. 1 keeps E I only): 2.7 % against 1.0 % of the deflection at this span.
+TEST(Bending, CorticalShellOnTrabecularCoreMatchesItsHomogenisedSolidAndResin) {
+  const MaterialSpec& cor = lib("cortical_bone");
+  const MaterialSpec& tra = lib("trabecular_bone");
+  const MaterialSpec& hom = lib("homogenised_bone");
+  const MaterialSpec& resin = lib("resin_bone");
+  const double d = 7.62e-3, t_cor = 0.5 * (10e-3 - d);
+  constexpr double pi = std::numbers::pi;
+  const double i_tra = pi * std::pow(d, 4) / 64.0;                                     // Eq. 2
+  const double i_cor = pi * (std::pow(d + t_cor, 4) - std::pow(d - t_cor, 4)) / 64.0;  // Eq. 3
+  const double i_sub = i_tra;                                            // Eq. 1 with D_sub = d
+  const double e_sub = (cor.young * i_cor + tra.young * i_tra) / i_sub;  // Eq. 1
+  EXPECT_NEAR(e_sub / 13.8e9, 1.0, 0.01);
+
+  BendingTest t;
+  t.diameter = d;
+  t.span = 110e-3;
+  t.core_cells = 4;
+  t.ring_cells = 1;
+  t.periods = 2.5;
+  t.hourglass = {0.0, 0.05};
+  t.cortical = cor.params;
+  t.cortical_thickness = t_cor;
+  const BendingResult a = run_three_point_bending(tra.params, t);  // (a) shell + core
+  EXPECT_GT(a.shells, 0u);
+  EXPECT_NEAR(a.euler_bernoulli * std::pow(t.span, 3) / (48.0 * e_sub * i_sub), 1.0, 1e-12);
+
+  // (b) the homogenised solid: the library's homogenised bone with Eq. 1's modulus
+  auto solid = std::get<JohnsonCookParams>(hom.params);
+  solid.bulk *= e_sub / hom.young;
+  solid.shear *= e_sub / hom.young;
+  t.cortical.reset();
+  const BendingResult b = run_three_point_bending(solid, t);
+  EXPECT_NEAR(b.young / e_sub, 1.0, 1e-12);
+  EXPECT_NEAR(b.euler_bernoulli / a.euler_bernoulli, 1.0, 1e-12);
+
+  // (c) the resin equivalent, Eq. 5: D_resin = d (E_sub / E_resin)^(1/4)
+  t.diameter = d * std::pow(e_sub / resin.young, 0.25);
+  const BendingResult c = run_three_point_bending(resin.params, t);
+  EXPECT_NEAR(c.euler_bernoulli / a.euler_bernoulli, 1.0, 1e-12);
+
+  EXPECT_NEAR(b.stiffness / a.stiffness, 1.0, 0.05);
+  EXPECT_NEAR(c.stiffness / a.stiffness, 1.0, 0.05);
+  EXPECT_NEAR(c.stiffness / b.stiffness, 1.0, 0.05);
+  for (const BendingResult* r : {&a, &b, &c})
+    EXPECT_NEAR(r->stiffness / r->euler_bernoulli, 1.0, 0.10);
+  std::printf("F/delta: shell+core %.4g, homogenised %.4g, resin %.4g N/m (48EI/L^3 %.4g)\n",
+              a.stiffness, b.stiffness, c.stiffness, a.euler_bernoulli);
 }
 
 }  // namespace

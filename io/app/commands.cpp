@@ -799,9 +799,25 @@ int cmd_bending(const BendingArgs& a) {
     t.diameter = quantity_arg(a.diameter, units::kLength, "--diameter");
     t.span = quantity_arg(a.span, units::kLength, "--span");
     t.threads = a.threads;
+    t.core_cells = a.core_cells;
+    t.ring_cells = a.ring_cells;
+    const MaterialSpec* cor = nullptr;
+    if (!a.cortical.empty()) {
+      if (a.cortical_thickness.empty())
+        throw InputError("bending: --cortical needs --cortical-thickness");
+      cor = &find_material(lib, a.cortical, path);
+      t.cortical = cor->params;
+      t.cortical_thickness =
+          quantity_arg(a.cortical_thickness, units::kLength, "--cortical-thickness");
+    } else if (!a.cortical_thickness.empty()) {
+      throw InputError("bending: --cortical-thickness needs --cortical");
+    }
     const BendingResult r = run_three_point_bending(m.params, t);
     fmt::print("three-point bending of {} ({}), D {:g} mm, span {:g} mm, {} elements, {} cycles\n",
                m.name, material_summary(m), 1e3 * t.diameter, 1e3 * t.span, r.elements, r.cycles);
+    if (cor)
+      fmt::print("cortical shell: {} ({}), thickness {:g} mm on the core's surface, {} shells\n",
+                 cor->name, material_summary(*cor), 1e3 * t.cortical_thickness, r.shells);
     fmt::print(
         "F/delta: blunt {:.6g} N/m, 48 E I / L^3 {:.6g} N/m ({:+.2f} %), with shear "
         "(Timoshenko) {:.6g} N/m ({:+.2f} %)\n",

@@ -52,6 +52,9 @@ struct BendingArgs {
   std::string library;
   std::string diameter = "10 mm";
   std::string span = "160 mm";
+  std::string cortical;            // library material of a cortical shell on the beam; empty: none
+  std::string cortical_thickness;  // the shell's thickness (required with `cortical`)
+  int core_cells = 2, ring_cells = 2;  // the section's mesh (BendingTest)
   int threads = 1;
 };
 
@@ -60,7 +63,8 @@ int cmd_run(const RunArgs& a);
 int cmd_validate(const ValidateArgs& a);
 // Uniaxial tension or compression of a cylindrical specimen (scenes/specimen.hpp).
 int cmd_specimen(const SpecimenArgs& a);
-// Three-point bending of a circular beam against 48 E I / L^3.
+// Three-point bending of a circular beam against 48 E I / L^3; with a cortical shell the
+// material is the core's (scenes/specimen.hpp, BendingTest::cortical).
 int cmd_bending(const BendingArgs& a);
 int cmd_check(const std::string& scene, const std::vector<std::string>& sets = {});
 // Writes the scene's model as an LS-DYNA keyword deck (io/keyword.hpp) in a unit system.

@@ -117,6 +117,18 @@ int main(int argc, char** argv) {
   bend_cmd->add_option("--diameter", bend.diameter, "beam diameter, e.g. \"10 mm\"");
   bend_cmd->add_option("--span", bend.span, "span between the supports, e.g. \"160 mm\"");
   bend_cmd->add_option("--library", bend.library, "material library file");
+  bend_cmd->add_option("--cortical", bend.cortical,
+                       "library material of a cortical shell on the beam (the material is then "
+                       "the core's)");
+  bend_cmd->add_option("--cortical-thickness", bend.cortical_thickness,
+                       "the cortical shell's thickness, e.g. \"0.6 mm\"");
+  bend_cmd
+      ->add_option("--core-cells", bend.core_cells,
+                   "cells per side of the section's core square (even; 4 draws the shell "
+                   "as 16 facets around, 2 as an octagon)")
+      ->check(CLI::Range(2, 64));
+  bend_cmd->add_option("--ring-cells", bend.ring_cells, "radial cells of the section's ring")
+      ->check(CLI::Range(1, 64));
   bend_cmd->add_option("--threads,-t", bend.threads, "worker threads")->check(CLI::Range(1, 256));
 
   try {
