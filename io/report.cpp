@@ -123,8 +123,9 @@ std::string validation_report(const std::vector<CaseRun>& runs, const ReportInfo
     if (e_in > 0.0 && r.energy.hourglass > 0.1 * e_in)
       s += fmt::format("- warning: hourglass energy {:.3g} J is {:.0f} % of the impactor's {:.3g} J "
                        "(above the usual 10 %): the one-point elements deform much in "
-                       "hourglass modes; a finer mesh or stiffer hourglass control is needed for "
-                       "a converged response.\n\n",
+                       "hourglass modes (in the thorax, those under the impactor); the response "
+                       "is not converged until a finer mesh there or a better element "
+                       "formulation brings it down.\n\n",
                        r.energy.hourglass, 100.0 * r.energy.hourglass / e_in, e_in);
     double total = 0.0;
     for (const PassStat& p : r.passes) total += p.seconds;
