@@ -7,6 +7,13 @@
 
 namespace blunt {
 
+double sph_pass_seconds(const std::vector<PassStat>& passes) {
+  double s = 0.0;
+  for (const PassStat& p : passes)
+    if (p.name.rfind("sph.", 0) == 0) s += p.seconds;
+  return s;
+}
+
 double paper_cpu_seconds(const std::string& case_name, const std::string& variant) {
   // Chaufer et al. 2023, Table 4 (surhubyx.md): CPU time of HUByx / SurHUByx in Radioss
   const double h = 3600.0, min = 60.0;
@@ -80,9 +87,7 @@ std::string validation_report(const std::vector<CaseRun>& runs, const ReportInfo
     const double paper = whole ? paper_cpu_seconds(r.name, r.variant) : 0.0;
     const double ec = static_cast<double>(r.cycles) * static_cast<double>(r.elements);
     const double pc = static_cast<double>(r.cycles) * static_cast<double>(r.particles);
-    double sph = 0.0;
-    for (const PassStat& p : r.passes)
-      if (p.name.rfind("sph.", 0) == 0) sph += p.seconds;
+    const double sph = sph_pass_seconds(r.passes);
     s += fmt::format("| {} | {} | {} | {} | {:.3g} ms | {} | {:.3f} / {:.3f} | {} | {} | {} | "
                      "{:.0f} | {} | {} | {} |\n",
                      r.name, r.variant, r.elements, r.particles, 1e3 * r.end_time, r.cycles,

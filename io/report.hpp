@@ -41,6 +41,9 @@ struct ReportInfo {
   std::string corridors;  // the corridor directory given, or empty
 };
 
+// The wall time of the SPH passes (those named sph.*), s.
+double sph_pass_seconds(const std::vector<PassStat>& passes);
+
 // The SurHUByx paper's CPU time of a case (Table 4, Radioss, machine and cores not stated), s;
 // variant "surhubyx" or "hubyx"; 0 for an unknown case.
 double paper_cpu_seconds(const std::string& case_name, const std::string& variant);

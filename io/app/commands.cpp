@@ -104,9 +104,7 @@ std::string summary_text(const RunResult& r, const RunArgs& a, const Model& m) {
                        r.dt_part_last);
   }
   if (m.particles.size() > 0 && r.cycles > r.first_cycle) {
-    double sph = 0.0;
-    for (const PassStat& p : r.passes)
-      if (p.name.rfind("sph.", 0) == 0) sph += p.seconds;
+    const double sph = sph_pass_seconds(r.passes);
     s += fmt::format("SPH passes: {:.4g} s, {:.1f} ns per particle-cycle\n", sph,
                      1e9 * sph /
                          (static_cast<double>(r.cycles - r.first_cycle) *
