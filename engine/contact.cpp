@@ -451,6 +451,62 @@ Vec3<double> friction_force(double* ft, const Vec3<double>& nrm, const Vec3<doub
 }  // namespace
 
 namespace {
+constexpr std::size_t kPlaneSize = 8;  // values per segment in SurfaceContact::seg_plane
+}  // namespace
+
+void surface_contact_planes(const Model& m, SurfaceContact& c, Executor* exec, int pass) {
+  if (c.cand_segs_search != c.searches) {  // a new search: the candidate segments, ascending
+    c.seg_mark.assign(c.segments.size(), 0);
+    for (std::int32_t q : c.cand) c.seg_mark[static_cast<std::size_t>(q)] = 1;
+    c.cand_segs.clear();
+    for (std::size_t s = 0; s < c.segments.size(); ++s)
+      if (c.seg_mark[s] != 0) c.cand_segs.push_back(static_cast<std::int32_t>(s));
+    c.seg_plane.resize(kPlaneSize * c.segments.size());
+    c.cand_segs_search = c.searches;
+  }
+  const NodeStore& n = m.nodes;
+  run_chunks(exec, pass, c.cand_segs.size(), kSearchChunk, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      const auto seg = static_cast<std::size_t>(c.cand_segs[i]);
+      double* pl = c.seg_plane.data() + kPlaneSize * seg;
+      bool alive = true;
+      if (!c.segment_elements.empty()) {
+        const ElementRef& er = c.segment_elements[seg];
+        if (er.group >= 0) {
+          const HexGroup& g = m.groups[static_cast<std::size_t>(er.group)];
+          alive = g.alive_state < 0 ||
+                  g.state(g.alive_state, static_cast<std::size_t>(er.index)) != 0.0;
+        } else {
+          alive = m.shells[static_cast<std::size_t>(-er.group - 1)].alive(
+              static_cast<std::size_t>(er.index));
+        }
+      }
+      const auto& q = c.segments[seg];
+      const Vec3<double> x[4] = {node_x(n, q[0]), node_x(n, q[1]), node_x(n, q[2]),
+                                 node_x(n, q[3])};
+      const Vec3<double> nd = cross(x[2] - x[0], x[3] - x[1]);
+      const double len = std::sqrt(dot(nd, nd));
+      Vec3<double> u{0, 0, 0}, ctr{0, 0, 0};
+      // a degenerate face (zero diagonals' normal) is never rejected: an infinite warp
+      double warp = std::numeric_limits<double>::infinity();
+      if (len > 0.0) {
+        u = (1.0 / len) * nd;
+        ctr = 0.25 * (x[0] + x[1] + x[2] + x[3]);
+        warp = std::abs(dot(x[0] - ctr, u)) + std::abs(dot(x[1] - ctr, u));
+      }
+      pl[0] = ctr.x;
+      pl[1] = ctr.y;
+      pl[2] = ctr.z;
+      pl[3] = u.x;
+      pl[4] = u.y;
+      pl[5] = u.z;
+      pl[6] = alive ? warp : -1.0;  // negative: eroded
+      pl[7] = c.segment_offset.empty() ? 0.0 : c.segment_offset[seg];
+    }
+  });
+}
+
+namespace {
 // how much deeper than its approach in the last step a slave may enter contact and still be
 // resisted from its whole depth (engine/contact.cpp, surface_contact_chunk)
 constexpr double kEntrySlack = 1.5;
@@ -471,36 +527,23 @@ std::int32_t select_segment(const Model& m, const SurfaceContact& c, std::size_t
   bool best_shallow = false;
   for (std::int32_t j = c.cand_ptr[k]; j < c.cand_ptr[k + 1]; ++j) {
     const auto seg = static_cast<std::size_t>(c.cand[static_cast<std::size_t>(j)]);
-    if (!c.segment_elements.empty()) {  // an eroded element has left the surface
-      const ElementRef& er = c.segment_elements[seg];
-      if (er.group >= 0) {
-        const HexGroup& g = m.groups[static_cast<std::size_t>(er.group)];
-        if (g.alive_state >= 0 &&
-            g.state(g.alive_state, static_cast<std::size_t>(er.index)) == 0.0)
-          continue;
-      } else if (!m.shells[static_cast<std::size_t>(-er.group - 1)].alive(
-                     static_cast<std::size_t>(er.index))) {
-        continue;
-      }
-    }
+    // cheap rejection first, on the segment's plane (surface_contact_planes): the distance to
+    // the plane through the centroid with the normal of the diagonals, widened by the face's
+    // warp (its nodes' spread about that plane)
+    const double* pl = c.seg_plane.data() + kPlaneSize * seg;
+    const double warp = pl[6];
+    if (warp < 0.0) continue;  // an eroded element has left the surface
     // a shell's face lies `off` from its mid-surface (the segment); a slave counts against the
     // face of the side it is on only (not through the mid-surface)
-    const double off = c.segment_offset.empty() ? 0.0 : c.segment_offset[seg];
+    const double off = pl[7];
     const double reach_seg = off > 0.0 ? std::min(reach, off) : reach;
+    {
+      const Vec3<double> ctr{pl[0], pl[1], pl[2]}, u{pl[3], pl[4], pl[5]};
+      const double d = dot(p - ctr, u) - off;
+      if (d - warp >= c.thickness || d + warp <= -reach_seg) continue;
+    }
     const auto& q = c.segments[seg];
     const Vec3<double> x[4] = {node_x(n, q[0]), node_x(n, q[1]), node_x(n, q[2]), node_x(n, q[3])};
-    {  // cheap rejection first: the distance to the plane through the centroid with the normal
-       // of the diagonals, widened by the face's warp (its nodes' spread about that plane)
-      const Vec3<double> nd = cross(x[2] - x[0], x[3] - x[1]);
-      const double len = std::sqrt(dot(nd, nd));
-      if (len > 0.0) {
-        const Vec3<double> u = (1.0 / len) * nd;
-        const Vec3<double> ctr = 0.25 * (x[0] + x[1] + x[2] + x[3]);
-        const double warp = std::abs(dot(x[0] - ctr, u)) + std::abs(dot(x[1] - ctr, u));
-        const double d = dot(p - ctr, u) - off;
-        if (d - warp >= c.thickness || d + warp <= -reach_seg) continue;
-      }
-    }
     QuadProjection pr = project_on_quad(x, p);
     // A segment counts where the node projects into it (the closest point is the foot of the
     // normal) with the gap within the thickness but not beyond the reach. Just outside the segment
@@ -754,6 +797,7 @@ PenetrationReport contact_penetrations(const Model& m, std::size_t ci, bool move
 PenetrationReport surface_contact_penetrations(Model& m, std::size_t ci, bool moves) {
   SurfaceContact& c = m.surface_contacts[ci];
   if (c.cand_ptr.size() != c.slaves.size() + 1) surface_contact_search(m, c);
+  surface_contact_planes(m, c);
   PenetrationReport r;
   for (std::size_t k = 0; k < c.slaves.size(); ++k) {
     QuadProjection pr;

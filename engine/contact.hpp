@@ -102,7 +102,14 @@ void surface_contact_mass_caps(const Model& m, SurfaceContact& c);
 // Redoes the search when needed; returns whether it did.
 bool surface_contact_update_search(Model& m, SurfaceContact& c, Executor* exec = nullptr,
                                    int pass = -1);
-// Narrow phase of the active slaves c.active[begin, end) (those with candidates).
+// The planes of the candidate segments at the current positions (SurfaceContact::seg_plane):
+// the cheap rejection of the narrow phase reads one 64-byte record per candidate instead of
+// gathering its four nodes. Parallel over segment chunks; call after the search and before
+// surface_contact_chunk in every cycle.
+void surface_contact_planes(const Model& m, SurfaceContact& c, Executor* exec = nullptr,
+                            int pass = -1);
+// Narrow phase of the active slaves c.active[begin, end) (those with candidates), on the planes
+// of surface_contact_planes().
 inline constexpr std::uint32_t kSurfaceChunk = 64;
 inline constexpr std::size_t kSearchChunk = 1024;  // slaves, segments or nodes per search task
 void surface_contact_chunk(Model& m, SurfaceContact& c, std::uint32_t begin, std::uint32_t end,

@@ -274,6 +274,14 @@ struct SurfaceContact {
   // keeps a stable penalty; derived from the masses (engine/contact.hpp)
   std::vector<double> segment_cap;
   std::vector<std::int32_t> cand_ptr, cand;  // candidate segments per slave (CSR, ascending)
+  // the plane of each candidate segment at the current positions, 8 values per segment
+  // (centroid, unit normal of the diagonals, warp, face offset; engine/contact.hpp,
+  // surface_contact_planes), and the segments that are candidates, ascending, built at the
+  // search numbered cand_segs_search (-1: not yet)
+  AlignedVector<double> seg_plane;
+  std::vector<std::int32_t> cand_segs;
+  std::int64_t cand_segs_search = -1;
+  std::vector<std::uint8_t> seg_mark;  // scratch of that build
   std::vector<std::int32_t> active;          // the slaves (positions k) with a candidate
   std::vector<std::int32_t> involved;        // slave and segment nodes, sorted, unique
   std::vector<double> ref;                   // their positions at the last search (3 each)

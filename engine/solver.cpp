@@ -157,6 +157,7 @@ void Solver::contact_pass() {
   for (SurfaceContact& sc : model_.surface_contacts) {
     surface_contact_update_search(model_, sc, &exec_, pass_search_);  // timed as contact.search
     t0 = std::chrono::steady_clock::now();
+    surface_contact_planes(model_, sc, &exec_, pass_surface_);
     cur_surface_ = &sc;
     const std::size_t chunks = (sc.active.size() + kSurfaceChunk - 1) / kSurfaceChunk;
     exec_.run(pass_surface_, chunks, [this](std::size_t c) {

@@ -22,6 +22,34 @@
 
 namespace blunt {
 
+// cos(x) and sin(x) for x in [0, pi/3] (absolute error below 1e-16): Horner on x^2 with the
+// Taylor coefficients 1/(2n)! and 1/(2n+1)! up to x^18 and x^19.
+template <class T>
+BLUNT_HD inline void cos_sin_third_pi(const T& x, T& c, T& s) {
+  using blunt::math::fma;
+  const T x2 = x * x;
+  c = T(1.0 / 6402373705728000.0);  // 1/18!
+  c = fma(c, x2, T(-1.0 / 20922789888000.0));
+  c = fma(c, x2, T(1.0 / 87178291200.0));
+  c = fma(c, x2, T(-1.0 / 479001600.0));
+  c = fma(c, x2, T(1.0 / 3628800.0));
+  c = fma(c, x2, T(-1.0 / 40320.0));
+  c = fma(c, x2, T(1.0 / 720.0));
+  c = fma(c, x2, T(-1.0 / 24.0));
+  c = fma(c, x2, T(0.5));
+  c = fma(-c, x2, T(1.0));
+  s = T(1.0 / 121645100408832000.0);  // 1/19!
+  s = fma(s, x2, T(-1.0 / 355687428096000.0));
+  s = fma(s, x2, T(1.0 / 1307674368000.0));
+  s = fma(s, x2, T(-1.0 / 6227020800.0));
+  s = fma(s, x2, T(1.0 / 39916800.0));
+  s = fma(s, x2, T(-1.0 / 362880.0));
+  s = fma(s, x2, T(1.0 / 5040.0));
+  s = fma(s, x2, T(-1.0 / 120.0));
+  s = fma(s, x2, T(1.0 / 6.0));
+  s = x * fma(-s, x2, T(1.0));
+}
+
 // Ascending eigenvalues e0 <= e1 <= e2.
 template <class T>
 BLUNT_HD inline void sym3_eigenvalues(const Sym6<T>& a, T& e0, T& e1, T& e2) {
@@ -38,9 +66,12 @@ BLUNT_HD inline void sym3_eigenvalues(const Sym6<T>& a, T& e0, T& e1, T& e2) {
                 bzx * fma(bxy, byz, -(byy * bzx));
   const T r = min(max(T(0.5) * det, T(-1)), T(1));
   const T phi = acos(r) * T(1.0 / 3.0);
-  // cos(phi + 2 pi / 3) = -1/2 cos(phi) - sqrt(3)/2 sin(phi), sin(phi) >= 0 for phi in [0, pi/3]
-  const T c = cos(phi);
-  const T sn = sqrt(max(T(1) - c * c, T(0)));
+  // cos(phi + 2 pi / 3) = -1/2 cos(phi) - sqrt(3)/2 sin(phi). phi is in [0, pi/3], so cos and
+  // sin are Taylor polynomials in phi^2 without range reduction (the first omitted terms,
+  // (pi/3)^20 / 20! and (pi/3)^21 / 21!, are below 1e-18): a third of the cost of the library
+  // cos and a square root (issue 3's Ogden cycle target; BM_MaterialCycle/ogden)
+  T c, sn;
+  cos_sin_third_pi(phi, c, sn);
   const T hi = fma(T(2) * p, c, q);
   const T lo = fma(p, fma(T(-1.7320508075688772935), sn, -c), q);
   e2 = hi;
@@ -75,9 +106,16 @@ BLUNT_HD inline NewtonNodes<T> newton_nodes(const T& x0, const T& x1, const T& x
   const T g02 = x2 - x0;  // >= 0
   NewtonNodes<T> n;
   const auto e01 = g01 < scale, e12 = abs(g12) < scale, e02 = g02 < scale;
-  n.inv01 = T(1) / select(e01, T(1), g01);
-  n.inv12 = T(1) / select(e12, T(1), g12);
-  n.inv02 = T(1) / select(e02, T(1), g02);
+  // three reciprocals from one division: the gaps are at least a relative 1e-8 of the nodes
+  // (or replaced by 1), so their product stays far inside the double range
+  const T s01 = select(e01, T(1), g01), s12 = select(e12, T(1), g12), s02 = select(e02, T(1), g02);
+  const T s0112 = s01 * s12;
+  const T r = T(1) / (s0112 * s02);
+  const T r02 = s0112 * r;  // 1 / s02
+  const T r0112 = s02 * r;  // 1 / (s01 s12)
+  n.inv01 = s12 * r0112;
+  n.inv12 = s01 * r0112;
+  n.inv02 = r02;
   n.eq01 = select(e01, T(1), T(0));
   n.eq12 = select(e12, T(1), T(0));
   n.eq02 = select(e02, T(1), T(0));

@@ -527,6 +527,7 @@ struct OneSegment {
   double force(double z, double vz) {
     m.nodes.z[4] = z;
     m.nodes.vz[4] = vz;
+    surface_contact_planes(m, c);
     surface_contact_chunk(m, c, 0, static_cast<std::uint32_t>(c.active.size()), 1e-6, 1e-6);
     return c.hit[0] >= 0 ? c.hit_f[2] : 0.0;
   }

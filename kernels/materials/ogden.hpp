@@ -96,16 +96,28 @@ BLUNT_HD inline Sym6<T> ogden_cauchy_stress(const OgdenParams& p, const Mat3<T>&
   const T tiny(1e-300);
   x0 = max(x0, tiny);  // why: B is positive definite; guard round-off below zero
   const T x1s = max(x1, tiny), x2s = max(x2, tiny);
-  const T inv0 = T(1) / x0, inv1 = T(1) / x1s;
+  // the reciprocals 1/x0, 1/x1, 1/x2 and 1/J from one division (divisions are among the
+  // slowest lane operations; the x_i and J are near 1 in any deformation the mesh survives, so
+  // the product neither under- nor overflows)
+  const T x01 = x0 * x1s;
+  const T x012 = x01 * x2s;
+  const T rp = T(1) / (x012 * jac);
+  const T inv_j = x012 * rp;
+  const T inv012 = jac * rp;
+  const T inv2 = x01 * inv012;
+  const T inv01 = x2s * inv012;
+  const T inv0 = x1s * inv01, inv1 = x0 * inv01;
   const Sym6<T> m1{b.xx - x0, b.yy - x0, b.zz - x0, b.xy, b.yz, b.zx};
   const Sym6<T> n1{b.xx - x1, b.yy - x1, b.zz - x1, b.xy, b.yz, b.zx};
   const Sym6<T> m12 = sym_product(m1, n1);
-  // log of the deviatoric squared stretches, lb_i = log(x_i / J^(2/3)) with log J = 1/2 sum
-  // log x_i (det B = J^2), so that the term's J^(-alpha/3) B^(alpha/2) takes exp(a lb_i),
-  // a = alpha/2: 3 log per element and 3 exp per term, instead of 3 pow and one more exp
-  const T l0 = log(x0), l1 = log(x1s), l2 = log(x2s);
-  const T shift = T(-1.0 / 3.0) * (l0 + l1 + l2);
-  const T lb0 = l0 + shift, lb1 = l1 + shift, lb2 = l2 + shift;
+  // log of the deviatoric squared stretches, lb_i = log(x_i / J^(2/3)) (det B = J^2), so that
+  // the term's J^(-alpha/3) B^(alpha/2) takes exp(a lb_i), a = alpha/2. The lb_i sum to zero, so
+  // two logs of ratios give all three: lb0 = (log(x0/x1) + log(x0/x2)) / 3, lb1 = lb0 -
+  // log(x0/x1), lb2 = lb0 - log(x0/x2) (2 log per element and 3 exp per term, instead of 3 pow
+  // and one more exp; the ratios are accurate where stretches are nearly equal)
+  const T r01 = log(x0 * inv1), r02 = log(x0 * inv2);
+  const T lb0 = (r01 + r02) * T(1.0 / 3.0);
+  const T lb1 = lb0 - r01, lb2 = lb0 - r02;
   const NewtonNodes<T> nodes = newton_nodes(x0, x1, x2);
   Sym6<T> s{T(0), T(0), T(0), T(0), T(0), T(0)};
   for (int k = 0; k < p.terms; ++k) {
@@ -128,7 +140,6 @@ BLUNT_HD inline Sym6<T> ogden_cauchy_stress(const OgdenParams& p, const Mat3<T>&
     s.yz = s.yz + fma(c1, m1.yz, c2 * m12.yz);
     s.zx = s.zx + fma(c1, m1.zx, c2 * m12.zx);
   }
-  const T inv_j = T(1) / jac;
   const T pr = T(p.bulk) * (jac - T(1));
   return {fma(s.xx, inv_j, pr), fma(s.yy, inv_j, pr), fma(s.zz, inv_j, pr),
           s.xy * inv_j,         s.yz * inv_j,         s.zx * inv_j};
