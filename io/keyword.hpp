@@ -78,7 +78,7 @@ struct DeckSolid {
   DeckSrc src;
 };
 
-struct DeckShell {  // kept for the shell issue to come
+struct DeckShell {
   std::int64_t id = 0;
   DeckRef part;
   std::array<DeckRef, 4> nodes;
@@ -106,6 +106,7 @@ struct DeckSection {
   std::string title;
   int elform = 1;
   std::array<double, 4> thickness{};  // shell, m
+  int nip = 2;                        // shell: points through the thickness (0: LS-DYNA's 2)
   double cslh = 1.2, hmin = 0.2, hmax = 2.0, sphini = 0.0;  // SPH (sphini in m)
   DeckSrc src;
 };
@@ -313,7 +314,9 @@ KeywordDeck read_keyword_string(const std::string& text, const std::string& name
 //   segment set becomes the parts that carry its segments (warning), a slave segment set its nodes;
 //   TIED_* -> TieSpec (tolerance max(SST, MST), or blunt's 1e-5 m);
 // - end time and max cycles (*CONTROL_TERMINATION), dt safety (TSSFAC), the title.
-// Warnings (appended to `warnings` when given): shell and SPH elements (kept in the deck, not
+// - parts of *ELEMENT_SHELL quads with a *SECTION_SHELL -> shell parts (thickness T1, NIP points,
+//   elastic or Johnson-Cook; triangles are refused);
+// Warnings (appended to `warnings` when given): SPH elements (kept in the deck, not
 // converted), single-surface contact (not supported by blunt: skipped), ignored options.
 void deck_to_scene(const KeywordDeck& deck, SceneSpec& spec,
                    std::vector<std::string>* warnings = nullptr);

@@ -723,6 +723,7 @@ void Reader::section(const Block& b, DeckSection::Kind kind, bool title) {
     } else if (kind == DeckSection::Kind::Shell) {
       s.elform = static_cast<int>(c.integer(1, "ELFORM", 2));
       const auto nip = c.integer(3, "NIP", 2);
+      s.nip = static_cast<int>(std::clamp<std::int64_t>(nip, -1, 100));
       const auto icomp = c.integer(6, "ICOMP", 0);
       if (k >= lines.size()) missing_card(b, "card 2 (T1 T2 T3 T4 ...)");
       const Card c2 = card(b, *lines[k++], {10, 10, 10, 10, 10, 10, 10, 10});

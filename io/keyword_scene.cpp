@@ -3,8 +3,8 @@
 // Node ids are global in a deck, but the builder (scenes/builder.cpp) adds each part's MeshSpec
 // nodes in turn and resolves element node ids through one id map over all parts, so a node must be
 // listed by exactly one part: the first part (in *PART order) whose solid elements use it; later
-// parts refer to it by id. Nodes in no solid element (SPH particles, shell-only nodes) are not
-// part of the model.
+// parts refer to it by id. Nodes in no solid or shell element (SPH particles) are not part of the
+// model. A part of shell elements (*SECTION_SHELL) becomes a shell part of mesh quads.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -52,6 +52,7 @@ class Converter {
   }
 
   void parts();
+  ShellSpec shell_spec(const DeckPart& p, const DeckSection& sec) const;
   int material_for(const DeckPart& p);
   MaterialSpec make_material(const DeckMaterial& m, const DeckEos* eos, const DeckPart& p) const;
   void node_sets();
@@ -265,16 +266,11 @@ int Converter::material_for(const DeckPart& p) {
 }
 
 void Converter::parts() {
-  std::vector<std::vector<std::size_t>> solids(d_.parts.size());
-  std::vector<std::size_t> shells(d_.parts.size(), 0), sph(d_.parts.size(), 0);
+  std::vector<std::vector<std::size_t>> solids(d_.parts.size()), shells(d_.parts.size());
+  std::vector<std::size_t> sph(d_.parts.size(), 0);
   for (std::size_t e = 0; e < d_.solids.size(); ++e) solids[part_ix_.at(d_.solids[e].part.id)].push_back(e);
-  for (const DeckShell& e : d_.shells) ++shells[part_ix_.at(e.part.id)];
+  for (std::size_t e = 0; e < d_.shells.size(); ++e) shells[part_ix_.at(d_.shells[e].part.id)].push_back(e);
   for (const DeckSph& e : d_.sph) ++sph[part_ix_.at(e.part.id)];
-  if (!d_.shells.empty())
-    warn(d_.shells.front().src, std::to_string(d_.shells.size()) +
-                                    " shell element(s) read and kept in the deck, not converted "
-                                    "(the keyword reader does not convert shells yet: declare "
-                                    "them in the scene, scenes/README.md \"Shells\")");
   if (!d_.sph.empty())
     warn(d_.sph.front().src, std::to_string(d_.sph.size()) +
                                  " SPH element(s) read and kept in the deck, not converted (blunt's "
@@ -284,20 +280,27 @@ void Converter::parts() {
   for (std::size_t ip = 0; ip < d_.parts.size(); ++ip) {
     const DeckPart& p = d_.parts[ip];
     const std::string who = "*PART " + std::to_string(p.id);
-    if (solids[ip].empty()) {
-      if (shells[ip] == 0 && sph[ip] == 0) warn(p.src, who + " has no elements: skipped");
+    const bool shell_part = solids[ip].empty() && !shells[ip].empty();
+    if (solids[ip].empty() && !shell_part) {
+      if (sph[ip] == 0) warn(p.src, who + " has no elements: skipped");
       continue;
     }
     const DeckSection& sec = d_.sections[sec_ix_.at(p.section.id)];
-    if (sec.kind != DeckSection::Kind::Solid)
+    if (!shell_part && sec.kind != DeckSection::Kind::Solid)
       fail(p.section.src, who + ": section " + std::to_string(sec.id) +
                               " is not a *SECTION_SOLID but the part has solid elements");
-    if (shells[ip] + sph[ip] > 0)
+    if (shell_part && sec.kind != DeckSection::Kind::Shell)
+      fail(p.section.src, who + ": section " + std::to_string(sec.id) +
+                              " is not a *SECTION_SHELL but the part has shell elements");
+    if (!shell_part && shells[ip].size() + sph[ip] > 0)
       warn(p.src, who + " mixes solid with shell or SPH elements: only the solids are converted");
+    if (shell_part && sph[ip] > 0)
+      warn(p.src, who + " mixes shell and SPH elements: only the shells are converted");
     PartSpec ps;
     ps.name = unique_name(p.title.empty() ? "part_" + std::to_string(p.id) : p.title, false);
     ps.loc = loc(p.src, who);
     ps.material = material_for(p);
+    if (shell_part) ps.shell = shell_spec(p, sec);
     // hourglass control and bulk viscosity
     std::optional<std::array<double, 2>> hg = d_.control_hourglass;  // IHQ, QM
     DeckSrc hg_src = d_.hourglass_src;
@@ -370,6 +373,23 @@ void Converter::parts() {
       mesh.hex_ids.push_back(el.id);
       mesh.hexes.push_back(c);
     }
+    if (s_.parts[static_cast<std::size_t>(sp)].shell) {
+      for (std::size_t e : shells[ip]) {
+        const DeckShell& el = d_.shells[e];
+        const std::string who = "*ELEMENT_SHELL " + std::to_string(el.id);
+        if (el.nodes[3].id == el.nodes[2].id)
+          fail(el.src, who + ": a triangle (N3 = N4); blunt's shells are quadrilaterals "
+                             "(kernels/shell4.hpp)");
+        std::array<std::int64_t, 4> c{};
+        for (std::size_t k = 0; k < 4; ++k) {
+          c[k] = el.nodes[k].id;
+          int& o = owner_[node_ix_.at(c[k])];
+          if (o < 0) o = sp;
+        }
+        mesh.quad_ids.push_back(el.id);
+        mesh.quads.push_back(c);
+      }
+    }
     if (rigid_of_part_.count(sp)) {
       std::vector<std::int64_t>& ids = rigid_nodes_[sp];
       for (std::size_t e : solids[ip])
@@ -391,7 +411,36 @@ void Converter::parts() {
   }
   if (orphans > 0 && !d_.nodes.empty())
     warn(d_.nodes.front().src, std::to_string(orphans) +
-                                   " node(s) in no converted solid element are not in the model");
+                                   " node(s) in no converted solid or shell element are not in the model");
+}
+
+// A shell part's section: *SECTION_SHELL's T1 (one thickness per part), NIP through-thickness
+// points (1-5; LS-DYNA's 0 is its default 2) and ELFORM (blunt's element is the Belytschko-Lin-
+// Tsay shell, LS-DYNA's ELFORM 2); shells take elastic or Johnson-Cook materials.
+ShellSpec Converter::shell_spec(const DeckPart& p, const DeckSection& sec) const {
+  const std::string who = "*PART " + std::to_string(p.id);
+  const std::string sw = "*SECTION_SHELL " + std::to_string(sec.id);
+  const DeckMaterial& dm = d_.materials[mat_ix_.at(p.material.id)];
+  if (dm.kind != DeckMaterial::Kind::Elastic && dm.kind != DeckMaterial::Kind::JohnsonCook)
+    fail(p.material.src, who + ": material " + std::to_string(dm.id) +
+                             " on shells: blunt's shells take elastic or Johnson-Cook materials");
+  ShellSpec sh;
+  sh.thickness = sec.thickness[0];
+  if (!(sh.thickness > 0.0)) fail(sec.src, sw + ": the thickness T1 must be positive");
+  for (std::size_t i = 1; i < 4; ++i)
+    if (sec.thickness[i] != 0.0 && std::abs(sec.thickness[i] - sh.thickness) > 1e-9 * sh.thickness) {
+      warn(sec.src, sw + ": corner thicknesses T1-T4 differ; blunt's shells have one thickness "
+                         "per part: T1 used");
+      break;
+    }
+  sh.points = sec.nip == 0 ? 2 : sec.nip;
+  if (sh.points < 1 || sh.points > 5)
+    fail(sec.src, sw + ": NIP " + std::to_string(sec.nip) +
+                      ": blunt's shells take 1 to 5 points through the thickness");
+  if (sec.elform != 2 && sec.elform != 0)
+    warn(sec.src, sw + ": ELFORM " + std::to_string(sec.elform) +
+                      " read as 2 (blunt's Belytschko-Lin-Tsay shell, one in-plane point)");
+  return sh;
 }
 
 std::vector<std::int64_t> Converter::set_nodes(std::int64_t sid) const {
@@ -478,11 +527,13 @@ void Converter::boundaries() {
       if (tc.empty()) tc_src = d_.nodes[i].src;
       tc[dof_mask(d_.nodes[i].tc)].push_back(d_.nodes[i].id);
     }
-  auto fixed = [&](int set, std::uint8_t dofs, const DeckSrc& src, const std::string& key) {
+  auto fixed = [&](int set, std::uint8_t dofs, const DeckSrc& src, const std::string& key,
+                   std::uint8_t rot = 0) {
     BoundarySpec b;
     b.node_set = set;
     b.fixed = true;
     b.dofs = dofs;
+    b.rot_dofs = rot;  // rotations held (shell nodes; solid nodes have none)
     b.loc = loc(src, key);
     s_.boundaries.push_back(b);
   };
@@ -491,13 +542,14 @@ void Converter::boundaries() {
   std::map<std::uint8_t, std::pair<std::vector<std::int64_t>, DeckSrc>> by_node;
   for (const DeckSpc& s : d_.spcs) {
     const auto dofs = static_cast<std::uint8_t>(s.dofs & kDofAll);
-    if (dofs == 0) continue;  // rotations only: solid nodes have none
+    const auto rot = static_cast<std::uint8_t>((s.dofs >> 3) & kDofAll);
+    if (dofs == 0 && rot == 0) continue;  // nothing held
     if (!s.set) {
       if (owner_[node_ix_.at(s.target.id)] < 0) {
         warn(s.src, "*BOUNDARY_SPC_NODE: node " + std::to_string(s.target.id) + " is not in the model: ignored");
         continue;
       }
-      auto& g = by_node[dofs];
+      auto& g = by_node[static_cast<std::uint8_t>(dofs | rot << 3)];
       if (g.first.empty()) g.second = s.src;
       g.first.push_back(s.target.id);
       continue;
@@ -507,12 +559,15 @@ void Converter::boundaries() {
       warn(s.src, "*BOUNDARY_SPC_SET: node set " + std::to_string(s.target.id) + " holds no node of the model: ignored");
       continue;
     }
-    fixed(it->second, dofs, s.src, "*BOUNDARY_SPC_SET " + std::to_string(s.target.id));
+    fixed(it->second, dofs, s.src, "*BOUNDARY_SPC_SET " + std::to_string(s.target.id), rot);
   }
-  for (auto& [dofs, g] : by_node) {
+  for (auto& [mask, g] : by_node) {
     std::sort(g.first.begin(), g.first.end());
     g.first.erase(std::unique(g.first.begin(), g.first.end()), g.first.end());
-    fixed(node_set("spc_node_" + dof_name(dofs), g.first, g.second), dofs, g.second, "*BOUNDARY_SPC_NODE");
+    const auto dofs = static_cast<std::uint8_t>(mask & kDofAll);
+    const auto rot = static_cast<std::uint8_t>(mask >> 3);
+    const std::string name = "spc_node_" + dof_name(dofs) + (rot != 0 ? "_r" + dof_name(rot) : "");
+    fixed(node_set(name, g.first, g.second), dofs, g.second, "*BOUNDARY_SPC_NODE", rot);
   }
   // *BOUNDARY_PRESCRIBED_MOTION: a velocity ramped linearly from 0 over ramp_time, then held
   std::map<std::tuple<std::int64_t, int, double>, std::pair<std::vector<std::int64_t>, DeckSrc>> motion_nodes;

@@ -290,6 +290,7 @@ class Writer {
   std::vector<Keyword> kw_;
   std::vector<std::int64_t> nid_;              // node index -> NID
   std::vector<std::vector<std::int64_t>> eid_;  // group, element -> EID
+  std::vector<std::vector<std::int64_t>> shell_eid_;  // shell group, element -> EID
   std::vector<int> rigid_of_part_;             // part -> spec.rigid index, -1
   std::map<std::vector<int>, std::int64_t> part_sets_;
   std::int64_t next_node_set_ = 0;
@@ -305,8 +306,10 @@ void Writer::ids() {
                    std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end();
   for (std::size_t i = 0; i < n.size(); ++i)
     nid_[i] = own ? n.ext_id[i] : static_cast<std::int64_t>(i + 1);
+  // element ids: the model's own where solids and shells together have unique positive ones
   std::vector<std::int64_t> all;
   for (const HexGroup& g : m_.groups) all.insert(all.end(), g.ext_id.begin(), g.ext_id.end());
+  for (const ShellGroup& g : m_.shells) all.insert(all.end(), g.ext_id.begin(), g.ext_id.end());
   std::sort(all.begin(), all.end());
   const bool own_e = all.empty() || (all.front() > 0 && std::adjacent_find(all.begin(), all.end()) == all.end());
   std::int64_t next = 1;
@@ -314,6 +317,10 @@ void Writer::ids() {
   for (std::size_t g = 0; g < m_.groups.size(); ++g)
     for (std::size_t e = 0; e < m_.groups[g].num_elem; ++e)
       eid_[g].push_back(own_e ? m_.groups[g].ext_id[e] : next++);
+  shell_eid_.resize(m_.shells.size());
+  for (std::size_t g = 0; g < m_.shells.size(); ++g)
+    for (std::size_t e = 0; e < m_.shells[g].num_elem; ++e)
+      shell_eid_[g].push_back(own_e ? m_.shells[g].ext_id[e] : next++);
   rigid_of_part_.assign(s_.parts.size(), -1);
   for (std::size_t r = 0; r < s_.rigid.size(); ++r)
     if (s_.rigid[r].part >= 0) rigid_of_part_[static_cast<std::size_t>(s_.rigid[r].part)] = static_cast<int>(r);
@@ -426,7 +433,8 @@ void Writer::parts_and_materials() {
   // parts, their hourglass controls, rigid materials
   Keyword sec{"SECTION_SOLID", {}};
   sec.cards.push_back({{fint(1), fint(1)}, "   secid    elform"});
-  std::vector<Keyword> parts, hgs;
+  const double ls = sc(units::kLength);
+  std::vector<Keyword> parts, hgs, shell_secs;  // shell sections: SECID 2, 3, ...
   for (std::size_t p = 0; p < s_.parts.size(); ++p) {
     const PartSpec& ps = s_.parts[p];
     const Part& mp = m_.registry.parts[p];
@@ -465,9 +473,24 @@ void Writer::parts_and_materials() {
     } else if (std::holds_alternative<JohnsonCookParams>(ms.params)) {
       eosid = mid;
     }
-    // hourglass control and bulk viscosity as built (the part's groups share them)
+    // hourglass control and bulk viscosity as built (the part's groups share them); a shell
+    // part has its own *SECTION_SHELL (thickness, points)
     HexControl ctl;
     if (!mp.groups.empty()) ctl = m_.groups[static_cast<std::size_t>(mp.groups.front())].control;
+    std::int64_t secid = 1;
+    if (!mp.shell_groups.empty()) {
+      const ShellControl& shc = m_.shells[static_cast<std::size_t>(mp.shell_groups.front())].control;
+      ctl.hourglass = shc.hourglass;
+      secid = static_cast<std::int64_t>(shell_secs.size()) + 2;
+      Keyword k{"SECTION_SHELL_TITLE", {}};
+      k.cards.push_back({{ftext(ps.name)}, ""});
+      k.cards.push_back({{fint(secid), fint(2), freal(shc.shear_factor), fint(shc.nip)},
+                         "   secid    elform      shrf       nip"});
+      const double t = shc.thickness;
+      k.cards.push_back({{freal(t, ls), freal(t, ls), freal(t, ls), freal(t, ls)},
+                         "      t1        t2        t3        t4"});
+      shell_secs.push_back(std::move(k));
+    }
     const HourglassParams& h = ctl.hourglass;
     if (h.kappa_visc > 0.0 && h.kappa_stiff > 0.0)
       warn("part '" + ps.name + "': both viscous and stiffness hourglass forms are set; the deck "
@@ -481,12 +504,13 @@ void Writer::parts_and_materials() {
     hgs.push_back(hk);
     Keyword pk{"PART", {}};
     pk.cards.push_back({{ftext(ps.name, 70)}, ""});
-    pk.cards.push_back({{fint(pid), fint(1), fint(mid), eosid ? fint(eosid) : fint(0), fint(pid)},
+    pk.cards.push_back({{fint(pid), fint(secid), fint(mid), eosid ? fint(eosid) : fint(0), fint(pid)},
                         "     pid     secid       mid     eosid      hgid"});
     parts.push_back(pk);
   }
   for (auto& k : parts) kw_.push_back(std::move(k));
   kw_.push_back(sec);
+  for (auto& k : shell_secs) kw_.push_back(std::move(k));
   for (auto& k : mats) kw_.push_back(std::move(k));
   for (auto& k : hgs) kw_.push_back(std::move(k));
 }
@@ -516,7 +540,20 @@ void Writer::mesh() {
     e.cards[0].comment = "   eid     pid";
     e.cards[1].comment = "    n1      n2      n3      n4      n5      n6      n7      n8";
   }
-  kw_.push_back(std::move(e));
+  if (!e.cards.empty()) kw_.push_back(std::move(e));
+  Keyword sh{"ELEMENT_SHELL", {}};
+  for (std::size_t g = 0; g < m_.shells.size(); ++g) {
+    const ShellGroup& sg = m_.shells[g];
+    for (std::size_t el = 0; el < sg.num_elem; ++el) {
+      Card c{{fint(shell_eid_[g][el], 8), fint(sg.part + 1, 8)}, ""};
+      for (std::size_t a = 0; a < 4; ++a) c.f.push_back(fint(nid_[static_cast<std::size_t>(sg.conn[a][el])], 8));
+      sh.cards.push_back(std::move(c));
+    }
+  }
+  if (!sh.cards.empty()) {
+    sh.cards[0].comment = "   eid     pid      n1      n2      n3      n4";
+    kw_.push_back(std::move(sh));
+  }
 }
 
 std::int64_t Writer::new_node_set(const std::string& name, const std::vector<std::int32_t>& nodes) {
@@ -558,14 +595,17 @@ void Writer::boundaries() {
   std::vector<Keyword> curve_kw;
   for (const BoundarySpec& b : s_.boundaries) {
     const auto sid = static_cast<std::int64_t>(b.node_set + 1);
-    if (b.fixed) {
+    // fixed translations, and the rotations held (shell nodes) of a fixed or moving set
+    const std::uint8_t t = b.fixed ? b.dofs : 0, r = b.rot_dofs;
+    if (t != 0 || r != 0) {
       Keyword k{"BOUNDARY_SPC_SET", {}};
-      k.cards.push_back({{fint(sid), fint(0), fint(b.dofs & kDofX ? 1 : 0), fint(b.dofs & kDofY ? 1 : 0),
-                          fint(b.dofs & kDofZ ? 1 : 0), fint(0), fint(0), fint(0)},
+      k.cards.push_back({{fint(sid), fint(0), fint(t & kDofX ? 1 : 0), fint(t & kDofY ? 1 : 0),
+                          fint(t & kDofZ ? 1 : 0), fint(r & kDofX ? 1 : 0), fint(r & kDofY ? 1 : 0),
+                          fint(r & kDofZ ? 1 : 0)},
                          "    nsid       cid      dofx      dofy      dofz     dofrx     dofry     dofrz"});
       kw_.push_back(std::move(k));
-      continue;
     }
+    if (b.fixed) continue;
     bool uniform = true;
     for (const auto& row : b.field.gradient)
       for (double g : row) uniform = uniform && g == 0.0;
@@ -782,9 +822,6 @@ std::string Writer::text() {
 
 std::string keyword_text(const Model& m, const SceneSpec& spec, const std::string& units,
                          std::vector<std::string>* warnings) {
-  for (const ShellGroup& g : m.shells)  // (issue 9: *SECTION_SHELL / *ELEMENT_SHELL to come)
-    throw InputError("export: part '" + m.registry.parts[static_cast<std::size_t>(g.part)].name +
-                     "' is made of shells, which the keyword writer does not write yet");
   std::vector<std::string> w;
   std::string t = Writer(m, spec, units, w).text();
   if (warnings) warnings->insert(warnings->end(), w.begin(), w.end());

@@ -500,20 +500,65 @@ TEST(KeywordScene, SharedNodesGoToTheFirstPartAndOthersAreWarned) {
   std::vector<std::string> warnings;
   SceneSpec s;
   deck_to_scene(d, s, &warnings);
-  ASSERT_EQ(s.parts.size(), 2u);
+  ASSERT_EQ(s.parts.size(), 3u);
   EXPECT_EQ(s.parts[0].mesh->node_ids, (std::vector<std::int64_t>{1, 2, 3, 4, 5, 6, 7, 8}));
   EXPECT_EQ(s.parts[1].mesh->node_ids, (std::vector<std::int64_t>{9, 10, 11, 12}));
   auto warned = [&](const std::string& what) {
     return std::any_of(warnings.begin(), warnings.end(),
                        [&](const std::string& w) { return w.find(what) != std::string::npos; });
   };
-  EXPECT_TRUE(warned("shell element(s) read and kept")) << ::testing::PrintToString(warnings);
-  EXPECT_TRUE(warned("SPH element(s) read and kept"));
+  EXPECT_TRUE(warned("SPH element(s) read and kept")) << ::testing::PrintToString(warnings);
   EXPECT_TRUE(warned("single-surface (self) contact is not supported"));
-  EXPECT_TRUE(warned("1 node(s) in no converted solid element"));
+  EXPECT_TRUE(warned("1 node(s) in no converted solid or shell element"));
+  // the shell part: a quad on the upper block's top face, whose nodes it shares
+  ASSERT_EQ(s.parts.size(), 3u);
+  ASSERT_TRUE(s.parts[2].shell);
+  EXPECT_EQ(s.parts[2].shell->thickness, 1.0);
+  EXPECT_EQ(s.parts[2].shell->points, 2);  // LS-DYNA's default NIP
+  EXPECT_TRUE(s.parts[2].mesh->node_ids.empty());
+  EXPECT_EQ(s.parts[2].mesh->quads, (std::vector<std::array<std::int64_t, 4>>{{9, 10, 11, 12}}));
   const BuiltScene b = build_scene(s);
   EXPECT_EQ(b.model.num_nodes(), 12u);
   EXPECT_EQ(b.model.registry.parts[1].nodes.size(), 8u);  // the shared face and its own 4
+  ASSERT_EQ(b.model.shells.size(), 1u);
+  EXPECT_EQ(b.model.registry.parts[2].nodes, (std::vector<std::int32_t>{8, 9, 10, 11}));
+}
+
+// Shell parts that a deck cannot give blunt are refused with the keyword and line: a triangle,
+// too many points through the thickness, a rubber shell, no thickness.
+TEST(KeywordScene, UnsupportedShellsNameTheirKeywordAndLine) {
+  const std::string nodes =
+      "*NODE\n"
+      "       1             0.0             0.0             0.0\n"
+      "       2             1.0             0.0             0.0\n"
+      "       3             1.0             1.0             0.0\n"
+      "       4             0.0             1.0             0.0\n"
+      "*MAT_ELASTIC\n1,1000.0,1.0e6,0.3\n"
+      "*MAT_OGDEN_RUBBER\n2,1000.0,0.49,0,0\n1.0e5\n2.0\n";
+  auto error = [&](const std::string& part_mid, const std::string& section,
+                   const std::string& element) {
+    const std::string deck = nodes + "*PART\nsheet\n1,1," + part_mid + "\n" + section +
+                             "*ELEMENT_SHELL\n" + element + "*END\n";
+    try {
+      SceneSpec s;
+      deck_to_scene(read_keyword_string(deck, "shells.k"), s);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    ADD_FAILURE() << "accepted:\n" << deck;
+    return std::string();
+  };
+  const std::string good_sec = "*SECTION_SHELL\n1,2,0.833,3\n0.01\n";
+  EXPECT_NE(error("1", good_sec, "5,1,1,2,3,3\n").find("shells.k:19:1: error: *ELEMENT_SHELL 5: a triangle"),
+            std::string::npos)
+      << error("1", good_sec, "5,1,1,2,3,3\n");
+  const std::string e2 = error("1", "*SECTION_SHELL\n1,2,0.833,7\n0.01\n", "5,1,1,2,3,4\n");
+  EXPECT_NE(e2.find("*SECTION_SHELL 1: NIP 7"), std::string::npos) << e2;
+  EXPECT_NE(e2.find("shells.k:16:"), std::string::npos) << e2;
+  const std::string e3 = error("2", good_sec, "5,1,1,2,3,4\n");
+  EXPECT_NE(e3.find("blunt's shells take elastic or Johnson-Cook materials"), std::string::npos) << e3;
+  const std::string e4 = error("1", "*SECTION_SHELL\n1,2\n0.0\n", "5,1,1,2,3,4\n");
+  EXPECT_NE(e4.find("the thickness T1 must be positive"), std::string::npos) << e4;
 }
 
 TEST(KeywordScene, MaterialsBoundariesVelocitiesAndContactsMapToTheScene) {
@@ -659,6 +704,63 @@ TEST(KeywordExport, RoundTripGivesTheIdenticalModel) {
     for (const std::string& w : r.warnings)
       EXPECT_TRUE(w.find("histories") != std::string::npos || w.find("visco-Ogden") != std::string::npos) << w;
   }
+}
+
+// Shell parts (a skin sharing a brick core's nodes, a Johnson-Cook plate with a clamped edge, a
+// quad of its own) are written as *SECTION_SHELL / *ELEMENT_SHELL with the rotations of the
+// clamped edge in *BOUNDARY_SPC_SET, and come back as the same model, which runs bitwise alike.
+TEST(KeywordExport, ShellPartsRoundTripAndRunAlike) {
+  const std::string scene = test::read_file(std::string(BLUNT_SOURCE_DIR) + "/tests/data/shells.toml");
+  const SceneSpec spec = read_scene_string(scene, "shells.toml");
+  BuiltScene original = build_scene(spec);
+  const fs::path dir = temp_dir("shells");
+  const fs::path out = dir / "shells.k";
+  const std::vector<std::string> warnings = write_keyword(original.model, spec, out.string(), "mm-ms-kg");
+  const std::string text = test::read_file(out);
+  fs::remove_all(dir);
+  EXPECT_NE(text.find("*SECTION_SHELL_TITLE"), std::string::npos);
+  EXPECT_NE(text.find("*ELEMENT_SHELL"), std::string::npos);
+  KeywordOptions o;
+  o.units = "mm-ms-kg";
+  const KeywordDeck d = read_keyword_string(text, "shells.k", o);
+  EXPECT_TRUE(d.warnings.empty()) << d.warnings.front();
+  ASSERT_EQ(d.shells.size(), 16u + 8u + 1u);
+  SceneSpec back;
+  std::vector<std::string> conv_warnings;
+  deck_to_scene(d, back, &conv_warnings);
+  for (const std::string& w : conv_warnings) ADD_FAILURE() << w;
+  BuiltScene imported = build_scene(back);
+  Compare cmp;
+  cmp.node_ids = false;  // block nodes are numbered from 0 in blunt, from 1 in the deck
+  expect_same_model(original.model, imported.model, cmp);
+  const Model &a = original.model, &b = imported.model;
+  ASSERT_EQ(a.shells.size(), b.shells.size());
+  for (std::size_t g = 0; g < a.shells.size(); ++g) {
+    const ShellGroup &x = a.shells[g], &y = b.shells[g];
+    EXPECT_EQ(x.part, y.part);
+    ASSERT_EQ(x.num_elem, y.num_elem);
+    for (std::size_t k = 0; k < 4; ++k)
+      for (std::size_t e = 0; e < x.num_elem; ++e) ASSERT_EQ(x.conn[k][e], y.conn[k][e]);
+    EXPECT_EQ(x.control.thickness, y.control.thickness);
+    EXPECT_EQ(x.control.nip, y.control.nip);
+    EXPECT_EQ(x.control.hourglass.kappa_visc, y.control.hourglass.kappa_visc);
+    EXPECT_EQ(x.control.hourglass.kappa_stiff, y.control.hourglass.kappa_stiff);
+    expect_same_material(x.material, y.material, 0.0, "shell group");
+  }
+  EXPECT_EQ(b.shells[2].ext_id[0], 77);
+  ASSERT_EQ(a.rot.size(), b.rot.size());
+  EXPECT_EQ(a.rot.node, b.rot.node);
+  EXPECT_EQ(a.rot.fixed, b.rot.fixed);
+  Executor e1(1), e2(1);
+  Solver sa(original.model, e1, original.options), sb(imported.model, e2, imported.options);
+  while (!sa.finished()) {
+    sa.step();
+    sb.step();
+  }
+  ASSERT_EQ(sa.time(), sb.time());
+  EXPECT_TRUE(test::same_bits(sa.model().nodes.z, sb.model().nodes.z));
+  EXPECT_EQ(sa.energy().internal, sb.energy().internal);
+  EXPECT_GT(sa.energy().internal, 0.0);
 }
 
 // Velocity fields and a spinning rigid part: the nodal velocities come back bitwise, as node sets

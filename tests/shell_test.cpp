@@ -899,65 +899,8 @@ TEST(ShellInput, BadThicknessAndDegenerateShellsAreRefused) {
 
 // ---- scenes, contact surfaces, field output ---------------------------------------------------
 
-const std::string kShellScene = R"([scene]
-title = "shells"
-
-[run]
-end_time = "20 us"
-
-[materials.steel]
-model = "elastic"
-density = "7800 kg/m^3"
-young_modulus = "200 GPa"
-poisson_ratio = 0.3
-
-[materials.plastic]
-model = "johnson_cook"
-density = "7800 kg/m^3"
-young_modulus = "200 GPa"
-poisson_ratio = 0.3
-yield_stress = "200 MPa"
-hardening_modulus = "300 MPa"
-hardening_exponent = 0.3
-failure_strain = 0.5
-
-[parts.core]
-material = "steel"
-block = { origin = ["0 mm", "0 mm", "0 mm"], size = ["20 mm", "20 mm", "10 mm"], divisions = [2, 2, 1] }
-
-[parts.cortex]
-material = "steel"
-element = "shell"
-thickness = "1 mm"
-integration_points = 3
-skin = "core"
-
-[parts.plate]
-material = "plastic"
-element = "shell"
-thickness = "0.5 mm"
-hourglass = { form = "viscous", coefficient = 0.05 }
-plate = { origin = ["0 mm", "0 mm", "30 mm"], edge1 = ["40 mm", "0 mm", "0 mm"], edge2 = ["0 mm", "20 mm", "0 mm"], divisions = [4, 2] }
-
-[parts.flap]
-material = "steel"
-element = "shell"
-thickness = "2 mm"
-mesh = { unit = "mm", nodes = [[901, 0, 0, 50], [902, 10, 0, 50], [903, 10, 10, 50], [904, 0, 10, 50]], quads = [[77, 901, 902, 903, 904]] }
-
-[node_sets.plate_edge]
-part = "plate"
-face = "x-"
-
-[[boundary]]
-node_set = "plate_edge"
-type = "fixed"
-rotations = "xyz"
-
-[[initial_velocity]]
-part = "plate"
-velocity = ["0 m/s", "0 m/s", "1 m/s"]
-)";
+// shell parts of every kind, tests/data/shells.toml
+const std::string kShellScene = test::read_file(std::string(BLUNT_SOURCE_DIR) + "/tests/data/shells.toml");
 
 TEST(ShellScene, PlateSkinAndMeshPartsAreBuilt) {
   const SceneSpec spec = read_scene_string(kShellScene, "shells.toml");
