@@ -382,6 +382,7 @@ void surface_contact_search(Model& m, SurfaceContact& c, Executor* exec, int pas
   c.hit_f.resize(3 * c.slaves.size());
   c.hit_pen.resize(c.slaves.size());
   c.hit_pen0.resize(c.slaves.size());
+  c.cand_segs_stale = true;
   ++c.searches;
 }
 
@@ -455,14 +456,14 @@ constexpr std::size_t kPlaneSize = 8;  // values per segment in SurfaceContact::
 }  // namespace
 
 void surface_contact_planes(const Model& m, SurfaceContact& c, Executor* exec, int pass) {
-  if (c.cand_segs_search != c.searches) {  // a new search: the candidate segments, ascending
+  if (c.cand_segs_stale) {  // a new search: the candidate segments, ascending
     c.seg_mark.assign(c.segments.size(), 0);
     for (std::int32_t q : c.cand) c.seg_mark[static_cast<std::size_t>(q)] = 1;
     c.cand_segs.clear();
     for (std::size_t s = 0; s < c.segments.size(); ++s)
       if (c.seg_mark[s] != 0) c.cand_segs.push_back(static_cast<std::int32_t>(s));
     c.seg_plane.resize(kPlaneSize * c.segments.size());
-    c.cand_segs_search = c.searches;
+    c.cand_segs_stale = false;
   }
   const NodeStore& n = m.nodes;
   run_chunks(exec, pass, c.cand_segs.size(), kSearchChunk, [&](std::size_t b, std::size_t e) {

@@ -276,11 +276,11 @@ struct SurfaceContact {
   std::vector<std::int32_t> cand_ptr, cand;  // candidate segments per slave (CSR, ascending)
   // the plane of each candidate segment at the current positions, 8 values per segment
   // (centroid, unit normal of the diagonals, warp, face offset; engine/contact.hpp,
-  // surface_contact_planes), and the segments that are candidates, ascending, built at the
-  // search numbered cand_segs_search (-1: not yet)
+  // surface_contact_planes), and the segments that are candidates, ascending (rebuilt after
+  // every search: cand_segs_stale)
   AlignedVector<double> seg_plane;
   std::vector<std::int32_t> cand_segs;
-  std::int64_t cand_segs_search = -1;
+  bool cand_segs_stale = true;
   std::vector<std::uint8_t> seg_mark;  // scratch of that build
   std::vector<std::int32_t> active;          // the slaves (positions k) with a candidate
   std::vector<std::int32_t> involved;        // slave and segment nodes, sorted, unique

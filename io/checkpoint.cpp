@@ -593,7 +593,7 @@ CheckpointMeta read_checkpoint(const std::string& path, Solver& s, HistoryRecord
     r.get_any(g, "hit_pen0", sc.hit_pen0);
     r.get_any(g, "cand_ptr", sc.cand_ptr);
     r.get_any(g, "cand", sc.cand);
-    sc.cand_segs_search = -1;  // the candidate planes are rebuilt from these candidates
+    sc.cand_segs_stale = true;  // the candidate planes are rebuilt from these candidates
     r.get_any(g, "active", sc.active);
     r.get_any(g, "involved", sc.involved);
     r.get_any(g, "ref", sc.ref);
