@@ -1,9 +1,12 @@
-// bench/bench_thorax.cpp -- the whole cycle of the default procedural thorax (scenes/thorax.hpp,
-// about 37 000 hexahedra and 26 000 SPH particles) under the Bir case-A projectile, the model
-// users run (issue 7, Sec. 6):
+// bench/bench_thorax.cpp -- the whole cycle of the default procedural thorax (scenes/thorax.hpp)
+// under the Bir case-A projectile, the model users run (issue 7, Sec. 6; issue 9 Sec. 6), in both
+// variants:
 //
-//   BM_ThoraxCycle/<threads>   Solver::step() of scenes/thorax_coarse_impact.toml's set-up at
-//                              the default resolution: elements, SPH, contacts, ties, rigid body
+//   BM_ThoraxCycle/<variant>/<threads>   Solver::step() of scenes/thorax_coarse_impact.toml's
+//                              set-up at the default resolution: elements, SPH, contacts, ties,
+//                              rigid body. variant: surhubyx (about 37 000 hexahedra and 26 000
+//                              SPH particles) or hubyx (about 35 000 hexahedra, 15 000 shells and
+//                              109 000 particles)
 //
 // Counters: ns_per_cycle (wall), pass_us/<pass> (wall microseconds per cycle, for every pass the
 // executor timed), elements, particles, ns_per_elem_cycle (the cycle over the element count) and
@@ -11,6 +14,7 @@
 #include <benchmark/benchmark.h>
 
 #include <exception>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -21,14 +25,21 @@
 namespace blunt::bench {
 namespace {
 
-BuiltScene& thorax_scene() {
-  static std::unique_ptr<BuiltScene> scene;
-  if (!scene) {
+struct ThoraxBench {
+  BuiltScene scene;
+  Model pristine;  // the model before any step (the run changes its state)
+};
+
+ThoraxBench& thorax_scene(const std::string& variant) {
+  static std::map<std::string, std::unique_ptr<ThoraxBench>> cache;
+  std::unique_ptr<ThoraxBench>& tb = cache[variant];
+  if (!tb) {
     const SceneSpec spec = read_scene_string(R"(
 [scene]
 title = "benchmark: default thorax, 140 g at 20 m/s"
 [thorax]
 resolution = "default"
+variant = ")" + variant + R"("
 [thorax.impactor]
 mass = "140 g"
 speed = "20 m/s"
@@ -38,23 +49,25 @@ length = "100 mm"
 end_time = "6 ms"
 )",
                                              "bench_thorax.toml");
-    scene = std::make_unique<BuiltScene>(build_scene(spec));
+    tb = std::make_unique<ThoraxBench>();
+    tb->scene = build_scene(spec);
+    tb->pristine = tb->scene.model;
   }
-  return *scene;
+  return *tb;
 }
 
-void BM_ThoraxCycle(benchmark::State& state) {
+void BM_ThoraxCycle(benchmark::State& state, const std::string& variant) {
   Executor& ex = executor(static_cast<int>(state.range(0)));
   std::unique_ptr<Solver> solver;
   std::size_t ne = 0, np = 0;
   try {
     // a fresh copy of the model each time: the run changes its state
-    static Model pristine = thorax_scene().model;
+    ThoraxBench& tb = thorax_scene(variant);
     static Model m;
-    m = pristine;
+    m = tb.pristine;
     ne = m.num_elements();
     np = m.particles.size();
-    solver = std::make_unique<Solver>(m, ex, thorax_scene().options);
+    solver = std::make_unique<Solver>(m, ex, tb.scene.options);
     // why: the first steps record the reference energy and build the contact and neighbour
     // searches; keep them out of the timing
     for (int i = 0; i < 3; ++i) solver->step();
@@ -83,6 +96,19 @@ void BM_ThoraxCycle(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_ThoraxCycle)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+// why registered by name: the variant is a word in the name (BM_ThoraxCycle/hubyx/2), which
+// scripts/bench_dashboard.py reads back
+const bool kRegistered = [] {
+  for (const char* variant : {"surhubyx", "hubyx"})
+    benchmark::RegisterBenchmark((std::string("BM_ThoraxCycle/") + variant).c_str(),
+                                 [v = std::string(variant)](benchmark::State& st) {
+                                   BM_ThoraxCycle(st, v);
+                                 })
+        ->Arg(1)
+        ->Arg(2)
+        ->UseRealTime()
+        ->Unit(benchmark::kMillisecond);
+  return true;
+}();
 
 }  // namespace blunt::bench

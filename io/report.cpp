@@ -74,7 +74,7 @@ std::string validation_report(const std::vector<CaseRun>& runs, const ReportInfo
                      r.failed ? "FAILED: " + r.failure : std::string("completed"));
 
   s += "\n## Cost\n\n";
-  s += "| case | variant | hexahedra | particles | simulated | cycles | dt first / last [us] | "
+  s += "| case | variant | elements | particles | simulated | cycles | dt first / last [us] | "
        "dt set by | threads | wall | ns per element-cycle | ns per particle-cycle (SPH passes) "
        "| paper CPU time (Radioss) | paper / blunt |\n"
        "|---|---|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|\n";
@@ -102,14 +102,14 @@ std::string validation_report(const std::vector<CaseRun>& runs, const ReportInfo
          "comparison with the paper.\n";
   s += "\nNo mass scaling: every run takes the stable step of its model (`dt set by`: the part "
        "with the smallest element step at the first cycle). ns per element-cycle is the whole "
-       "wall time over hexahedra x cycles.\n";
+       "wall time over elements (hexahedra and shells) x cycles.\n";
   s += "\nThe paper's times are CPU times on an unstated machine and core count, for models of "
        "37 000 bricks and 26 265 particles (SurHUByx) or 77 800 shells, 36 600 bricks and "
        "109 000 particles (HUByx); blunt's are wall times of its own procedural models on the "
        "threads given. The ratio compares orders of magnitude, not like with like.\n";
 
   for (const CaseRun& r : runs) {
-    s += fmt::format("\n## Case {}\n\n", r.name);
+    s += fmt::format("\n## Case {} ({} thorax)\n\n", r.name, r.variant);
     s += fmt::format("Scene `{}`, output `{}/`.\n\n", r.scene, r.dir);
     s += measurements_markdown(r.m);
     s += "\n";

@@ -2,14 +2,42 @@
 #include "io/thorax_scene.hpp"
 
 #include <cmath>
+#include <tuple>
+#include <type_traits>
 
 #include "io/homogenize.hpp"
 #include "io/materials.hpp"
 
 namespace blunt {
 
+namespace {
+std::string homogenize_path() {
+  return std::string(BLUNT_SOURCE_DIR) + "/scenes/homogenize_surhubyx.toml";
+}
+}  // namespace
+
+void hubyx_sections(ThoraxParams& p) {
+  const std::string path = homogenize_path();
+  bool rib = false, cart = false;
+  for (const SectionSpec& s : read_homogenize_file(path).sections) {
+    if (s.role == "bone" && !rib) {
+      p.rib_outer_diameter = s.outer_diameter;
+      p.rib_core_diameter = s.core_diameter;
+      rib = true;
+    }
+    if (s.role == "cartilage" && !cart) {
+      p.cartilage_outer_diameter = s.outer_diameter;
+      p.cartilage_core_diameter = s.core_diameter;
+      cart = true;
+    }
+  }
+  if (!rib || !cart)
+    throw InputError(path + ": needs a bone and a cartilage section (the hubyx thorax's rib and "
+                            "cartilage sections come from them)");
+}
+
 void homogenised_diameters(double& rib, double& cartilage) {
-  const std::string path = std::string(BLUNT_SOURCE_DIR) + "/scenes/homogenize_surhubyx.toml";
+  const std::string path = homogenize_path();
   const HomogenizeResult r = homogenize(read_homogenize_file(path));
   rib = cartilage = 0.0;
   for (const SectionResult& s : r.sections) {
@@ -60,10 +88,11 @@ void thorax_to_scene(const ThoraxModel& m, const ThoraxImpactor& imp, SceneSpec&
     ps.material = material(tp.material);
     ps.loc = loc;
     MeshSpec ms;
-    for (const auto& h : tp.hexes) {
-      std::array<std::int64_t, 8> c{};
-      for (std::size_t k = 0; k < 8; ++k) {
-        const std::int32_t n = h[k];
+    // an element's node ids; a node not defined by an earlier part is defined by this one
+    auto element = [&](const auto& cell) {
+      std::array<std::int64_t, std::tuple_size_v<std::decay_t<decltype(cell)>>> c{};
+      for (std::size_t k = 0; k < c.size(); ++k) {
+        const std::int32_t n = cell[k];
         if (n < 0 || static_cast<std::size_t>(n) >= m.nodes.size())
           fail("part '" + tp.name + "': node index out of range");
         if (!defined[static_cast<std::size_t>(n)]) {
@@ -73,8 +102,27 @@ void thorax_to_scene(const ThoraxModel& m, const ThoraxImpactor& imp, SceneSpec&
         }
         c[k] = node_id(n);
       }
+      return c;
+    };
+    for (const auto& h : tp.hexes) {
+      ms.hexes.push_back(element(h));
       ms.hex_ids.push_back(hex_id++);
-      ms.hexes.push_back(c);
+    }
+    if (!tp.quads.empty()) {  // a shell part (the hubyx variant's cortices and spine)
+      if (!tp.hexes.empty()) fail("part '" + tp.name + "' has both bricks and shells");
+      const MaterialSpec& mat = spec.materials[static_cast<std::size_t>(ps.material)];
+      if (mat.model != "elastic" && mat.model != "johnson_cook")
+        fail("shell part '" + tp.name + "' uses material '" + mat.name + "' (" + mat.model +
+             "); shells support the elastic and johnson_cook models");
+      if (!(tp.thickness > 0.0)) fail("shell part '" + tp.name + "' has no thickness");
+      ShellSpec sh;
+      sh.thickness = tp.thickness;
+      sh.failure_points = sh.points / 2 + 1;  // a majority, as the scene reader's default
+      ps.shell = sh;
+      for (const auto& q : tp.quads) {
+        ms.quads.push_back(element(q));
+        ms.quad_ids.push_back(hex_id++);  // one numbering for bricks and shells
+      }
     }
     ps.mesh = std::move(ms);
     spec.parts.push_back(std::move(ps));
@@ -234,12 +282,25 @@ void read_thorax(Tab& t, SceneSpec& spec, const std::string& library) {
   p.percentile = static_cast<int>(t.integer("percentile", p.percentile));
   p.scale = t.number("scale", 0.0);
   if (p.scale < 0.0) t.fail("scale", "must not be negative");
-  double rib = 0.0, cart = 0.0;
-  if (!t.has("rib_diameter") || !t.has("cartilage_diameter")) homogenised_diameters(rib, cart);
-  p.rib_diameter = t.quantity("rib_diameter", units::kLength, rib);
-  p.cartilage_diameter = t.quantity("cartilage_diameter", units::kLength, cart);
-  if (!(p.rib_diameter > 0.0)) t.fail("rib_diameter", "must be positive");
-  if (!(p.cartilage_diameter > 0.0)) t.fail("cartilage_diameter", "must be positive");
+  if (p.variant == "hubyx") {
+    // the original sections of the homogenisation chain; the resin diameters do not apply
+    for (const char* key : {"rib_diameter", "cartilage_diameter"})
+      if (t.has(key))
+        t.fail(key, "is the resin section of the surhubyx variant; the hubyx variant takes the "
+                    "HUByx sections of scenes/homogenize_surhubyx.toml");
+    hubyx_sections(p);
+    p.spine_shell_thickness = t.quantity("spine_shell_thickness", units::kLength, 0.0);
+    if (p.spine_shell_thickness < 0.0) t.fail("spine_shell_thickness", "must not be negative");
+  } else {
+    if (t.has("spine_shell_thickness"))
+      t.fail("spine_shell_thickness", "applies to the hubyx variant only (its spine is a shell)");
+    double rib = 0.0, cart = 0.0;
+    if (!t.has("rib_diameter") || !t.has("cartilage_diameter")) homogenised_diameters(rib, cart);
+    p.rib_diameter = t.quantity("rib_diameter", units::kLength, rib);
+    p.cartilage_diameter = t.quantity("cartilage_diameter", units::kLength, cart);
+    if (!(p.rib_diameter > 0.0)) t.fail("rib_diameter", "must be positive");
+    if (!(p.cartilage_diameter > 0.0)) t.fail("cartilage_diameter", "must be positive");
+  }
   auto length = [&](const char* key, double& v) {
     v = t.quantity(key, units::kLength, v);
     if (v < 0.0) t.fail(key, "must not be negative");

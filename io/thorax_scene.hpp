@@ -5,7 +5,9 @@
 //   resolution = "default"      # coarse | default | fine
 //   percentile = 50             # 5 | 50 | 95
 //   support = "free"            # free | spine_ends
-//   rib_diameter = "13.2 mm"    # optional: default from the homogenisation chain (Eq. 5)
+//   variant = "surhubyx"        # surhubyx | hubyx (scenes/thorax.hpp)
+//   rib_diameter = "13.2 mm"    # surhubyx, optional: default from the homogenisation chain (Eq. 5)
+//   spine_shell_thickness = "2 mm"  # hubyx, optional (the spine's shell tube)
 //   ...                         # the anatomical dimensions of ThoraxParams
 //   [thorax.impactor]           # optional: a rigid cylinder on the impact point (Bir cases)
 //   mass = "140 g"
@@ -14,7 +16,8 @@
 //   length = "100 mm"
 //
 // What the conversion adds to the scene (before its own sections, which may refer to them):
-// the library materials the parts use, one part per ThoraxPart (an explicit mesh), the ties and
+// the library materials the parts use, one part per ThoraxPart (an explicit mesh of bricks, or of
+// shells for the hubyx variant's cortices and spine: shells on a core share its nodes), the ties and
 // contacts of the model, the mediastinum particle set `mediastinum`, node sets `sternum_gauge`,
 // `spine_gauge` (the deflection gauge at the impact level) and, with support = "spine_ends",
 // `spine_support` fixed by a boundary condition; with an impactor, the rigid body `impactor`
@@ -44,6 +47,10 @@ struct ThoraxImpactor {
 // The diameters of the resin rib and cartilage sections (m) by the homogenisation chain of
 // scenes/homogenize_surhubyx.toml (io/homogenize.hpp, Eqs. 1-6), next to the material library.
 void homogenised_diameters(double& rib, double& cartilage);
+
+// The hubyx variant's original rib and cartilage sections (outer and core diameters) from the same
+// file's first bone and cartilage sections.
+void hubyx_sections(ThoraxParams& p);
 
 namespace io_detail {
 // Reads [thorax] (and [thorax.impactor]) of a scene, generates the model and adds it to spec.

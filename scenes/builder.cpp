@@ -298,7 +298,10 @@ BuiltScene build_scene_moved(const SceneSpec& spec, const NodeMoves& moves) {
     TiedInterface t =
         make_tie(m, m.registry.parts[static_cast<std::size_t>(ts.master_parts[0])].name,
                  exterior_segments(m, ts.master_parts), slaves, ts.tolerance, moved, unmatched);
-    if (t.slaves.empty()) fail(ts.loc, "no slave node lies within the tolerance of the masters");
+    if (t.slaves.empty())
+      fail(ts.loc, "no slave node lies within the tolerance of the masters (tie of '" +
+                       m.registry.parts[static_cast<std::size_t>(ts.master_parts[0])].name +
+                       "'" + (ts.master_parts.size() > 1 ? ", ..." : "") + ")");
     m.ties.push_back(std::move(t));
   }
   tie_gather(m, false);

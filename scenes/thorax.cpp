@@ -27,6 +27,7 @@
 #include <functional>
 #include <limits>
 #include <numbers>
+#include <tuple>
 #include <utility>
 
 #include "engine/error.hpp"
@@ -80,6 +81,14 @@ Resolution resolution_of(const std::string& r) {
   if (r == "fine")
     return {2, 2, 0.0042, 4, 3, 0.0062, 0.0036, 8, 4, 128, 0.0068, 3, {11, 6}, {8, 4}, {10, 5}, {6, 4}, 60000};
   throw InputError("thorax: unknown resolution '" + r + "' (coarse, default or fine)");
+}
+
+// The hubyx variant's mediastinum: HUByx's 109 000 particles at "default" (Table 4), the same
+// factor (4.2) over the surhubyx targets at the other resolutions.
+double hubyx_particles(const std::string& r) {
+  if (r == "coarse") return 12000;
+  if (r == "default") return 109000;
+  return 250000;
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -268,10 +277,15 @@ struct MeshBuilder {
     return static_cast<std::int32_t>(nodes.size() - 1);
   }
   int part(const std::string& name, const std::string& material, const std::string& role) {
-    parts.push_back({name, material, role, {}});
+    ThoraxPart tp;
+    tp.name = name;
+    tp.material = material;
+    tp.role = role;
+    parts.push_back(std::move(tp));
     return static_cast<int>(parts.size() - 1);
   }
   void hex(int p, const Hex& h) { parts[static_cast<std::size_t>(p)].hexes.push_back(h); }
+  void quad(int p, const Quad& q) { parts[static_cast<std::size_t>(p)].quads.push_back(q); }
 };
 
 // A swept disc: node ids frame by frame; hexes of layer k go to part layer_part[k].
@@ -825,6 +839,18 @@ double scaled_jacobian(const std::array<std::array<double, 3>, 8>& x) {
   return worst;
 }
 
+std::size_t ThoraxModel::num_hexes() const {
+  std::size_t n = 0;
+  for (const ThoraxPart& p : parts) n += p.hexes.size();
+  return n;
+}
+
+std::size_t ThoraxModel::num_shells() const {
+  std::size_t n = 0;
+  for (const ThoraxPart& p : parts) n += p.quads.size();
+  return n;
+}
+
 std::uint64_t thorax_hash(const ThoraxModel& m) {
   std::uint64_t h = 14695981039346656037ull;
   auto bytes = [&](const void* p, std::size_t n) {
@@ -844,6 +870,9 @@ std::uint64_t thorax_hash(const ThoraxModel& m) {
   for (const ThoraxPart& p : m.parts) {
     bytes(p.name.data(), p.name.size());
     for (const auto& e : p.hexes) bytes(e.data(), sizeof(std::int32_t) * 8);
+    if (p.quads.empty()) continue;  // (so that the surhubyx hash is what it was)
+    for (const auto& q : p.quads) bytes(q.data(), sizeof(std::int32_t) * 4);
+    dbl(p.thickness);
   }
   for (const auto& p : m.particles)
     for (const double v : p) dbl(v);
@@ -853,11 +882,11 @@ std::uint64_t thorax_hash(const ThoraxModel& m) {
 
 ThoraxModel generate_thorax(const ThoraxParams& params) {
   // ---- parameters
-  if (params.variant == "hubyx")
-    throw InputError("thorax: variant 'hubyx' is not available yet (issue 9); use 'surhubyx'");
-  if (params.variant != "surhubyx")
-    throw InputError("thorax: unknown variant '" + params.variant + "' (surhubyx)");
-  const Resolution res = resolution_of(params.resolution);
+  if (params.variant != "surhubyx" && params.variant != "hubyx")
+    throw InputError("thorax: unknown variant '" + params.variant + "' (surhubyx or hubyx)");
+  const bool hubyx = params.variant == "hubyx";
+  Resolution res = resolution_of(params.resolution);
+  if (hubyx) res.particles = hubyx_particles(params.resolution);
   if (params.support != "free" && params.support != "spine_ends")
     throw InputError("thorax: unknown support '" + params.support + "' (free or spine_ends)");
   // Percentile length scales: ANSUR II men 2012 stature 1756 +- 69 mm (bir2004.md); the 5th and
@@ -879,9 +908,21 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
                          params.sternum_length})
     if (!(v >= 0.0) || !std::isfinite(v))
       throw InputError("thorax: anatomical dimensions must not be negative");
-  const double d_rib = params.rib_diameter, d_cart = params.cartilage_diameter;
+  // the swept sections: surhubyx the resin solids, hubyx the trabecular cores
+  const double d_rib = hubyx ? params.rib_core_diameter : params.rib_diameter;
+  const double d_cart = hubyx ? params.cartilage_core_diameter : params.cartilage_diameter;
   if (!(d_rib > 0.0) || !(d_cart > 0.0) || d_rib > 0.03 || d_cart > 0.03)
     throw InputError("thorax: rib and cartilage diameters must be in (0, 30 mm]");
+  // the bone section that sets the rib-head pitch and the sternum's thickness: the resin
+  // diameter (surhubyx), the original outer diameter (hubyx)
+  const double d_out = hubyx ? params.rib_outer_diameter : d_rib;
+  if (hubyx && (!(params.rib_outer_diameter > d_rib) || params.rib_outer_diameter > 0.03 ||
+                !(params.cartilage_outer_diameter > d_cart) ||
+                params.cartilage_outer_diameter > 0.03))
+    throw InputError("thorax: hubyx outer diameters must exceed the core diameters (and be at "
+                     "most 30 mm)");
+  if (!(params.spine_shell_thickness >= 0.0) || !std::isfinite(params.spine_shell_thickness))
+    throw InputError("thorax: spine_shell_thickness must not be negative");
 
   ThoraxModel model;
   model.length_scale = s;
@@ -906,14 +947,17 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
   model.params = P;
 
   const double r_rib = 0.5 * d_rib, r_cart = 0.5 * d_cart;
-  const double pitch = P.intercostal_gap + d_rib;  // rib-head pitch along the spine
+  // rib-head pitch along the spine: the gap plus the section (hubyx: the original section, so the
+  // cage is as high as HUByx's; surhubyx: the resin section, taller)
+  const double pitch = P.intercostal_gap + d_out;
   const double L_st = P.sternum_length;
   // ASSUMPTION: sternum width 35 mm (bir2004.md: 3-4 cm); thickness 12.5 mm (1-1.5 cm) enlarged
   // by the ratio of the resin rib diameter to the 10 mm human rib of the homogenisation chain
   // (scenes/homogenize_surhubyx.toml), the SurHUByx enlargement of the bone sections, and at
   // least the cartilage diameter + 3 mm so that the cartilage ends fit on its lateral faces.
   const double W_st = 0.035 * s;
-  const double T_st = std::max(0.0125 * s * d_rib / 0.010, d_cart + 0.003);
+  // (hubyx: the original 10 mm, so 12.5 mm)
+  const double T_st = std::max(0.0125 * s * d_out / 0.010, d_cart + 0.003);
   // ASSUMPTION: sternum inclined 25 deg from the vertical (top posterior), the angle that puts the
   // manubrium about 6 cm and the xiphisternal junction about 13 cm in front of the thoracic
   // vertebral bodies, as in the adult thorax; its posterior face at mid-height 145 mm in front of
@@ -952,10 +996,12 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
   const double z_head1 = z_top_st + 1.5 * pitch;
 
   MeshBuilder mb;
-  const int p_ribs = mb.part("ribs", "resin_bone", "bone");
-  const int p_cart = mb.part("cartilage", "elastomer_cartilage", "cartilage");
-  const int p_st = mb.part("sternum", "resin_bone", "bone");
-  const int p_sp = mb.part("spine", "resin_bone", "bone");
+  // hubyx: Table 1's trabecular bone and cartilage for the cores (the cortical shells below)
+  const char* bone_core = hubyx ? "trabecular_bone" : "resin_bone";
+  const int p_ribs = mb.part("ribs", bone_core, "bone");
+  const int p_cart = mb.part("cartilage", hubyx ? "hubyx_cartilage" : "elastomer_cartilage", "cartilage");
+  const int p_st = mb.part("sternum", bone_core, "bone");
+  const int p_sp = mb.part("spine", hubyx ? "cortical_bone" : "resin_bone", "bone");
 
   const DiscMesh disc = disc_mesh(1.0, res.disc_nc, res.disc_nr);
   // ---- ribs and cartilage
@@ -1247,7 +1293,8 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
   // bone (above rib 1, below the costal margin and rib 12).
   const double z_top = zmax + 0.020 * s, z_bot = zmin - 0.020 * s;
   // ---- spine
-  {
+  ClosedSurface spine_surface;  // hubyx: the shell tube closed by two caps
+  if (!hubyx) {
     const DiscMesh sd = disc_mesh(R_sp, res.spine_nc, res.spine_nr);
     // stations with one at z = 0 (the gauge)
     const int na = std::max(1, static_cast<int>(std::lround(z_top / res.spine_step)));
@@ -1267,6 +1314,99 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
       }
     }
     std::sort(model.landmarks.support_nodes.begin(), model.landmarks.support_nodes.end());
+  } else {
+    // hubyx: a cortical shell tube, its mid-surface on the radius R_sp; 16 cells around per
+    // spine core cell (48 at default: 2.6 mm, the size of the ribs' cortical shells), half the
+    // surhubyx spine's step along it. ASSUMPTION: a 2 mm cortical wall (the paper gives none;
+    // vertebral-body cortices are 0.4-1 mm thick, the pedicles and laminae thicker, and one
+    // tube stands for all of it).
+    const double t_sp = P.spine_shell_thickness > 0.0 ? P.spine_shell_thickness : 0.002 * s;
+    model.params.spine_shell_thickness = t_sp;
+    ThoraxPart& sp = mb.parts[uz(p_sp)];
+    sp.thickness = t_sp;
+    const int na_c = 16 * res.spine_nc;
+    const double step = 0.5 * res.spine_step;
+    std::vector<double> zsp;
+    const int na = std::max(1, static_cast<int>(std::lround(z_top / step)));
+    const int nbl = std::max(1, static_cast<int>(std::lround(-z_bot / step)));
+    for (int i = 0; i <= nbl; ++i) zsp.push_back(z_bot * (1.0 - static_cast<double>(i) / nbl));
+    for (int i = 1; i <= na; ++i) zsp.push_back(z_top * static_cast<double>(i) / na);
+    const int nzs = static_cast<int>(zsp.size());
+    const auto first = static_cast<std::int32_t>(mb.nodes.size());
+    for (int j = 0; j < nzs; ++j)
+      for (int i = 0; i < na_c; ++i) {
+        const double th = 2.0 * kPi * i / na_c;
+        const V3 x{R_sp * std::cos(th), R_sp * std::sin(th), zsp[uz(j)]};
+        mb.node(x);
+        spine_surface.nodes.push_back(x);
+      }
+    auto loc = [&](int i, int j) { return static_cast<std::int32_t>(((i % na_c) + na_c) % na_c + na_c * j); };
+    for (int j = 0; j + 1 < nzs; ++j)
+      for (int i = 0; i < na_c; ++i) {  // counter-clockwise about the outward normal
+        const Quad q{loc(i, j), loc(i + 1, j), loc(i + 1, j + 1), loc(i, j + 1)};
+        spine_surface.faces.push_back(q);
+        mb.quad(p_sp, {first + q[0], first + q[1], first + q[2], first + q[3]});
+      }
+    spine_surface.name = "spine";
+    for (const int j : {0, nzs - 1}) {
+      V3 c{0, 0, zsp[uz(j)]};
+      spine_surface.nodes.push_back(c);
+      const auto ci = static_cast<std::int32_t>(spine_surface.nodes.size() - 1);
+      for (int i = 0; i < na_c; ++i)
+        spine_surface.faces.push_back(j == 0 ? Quad{ci, loc(i + 1, j), loc(i, j), loc(i, j)}
+                                             : Quad{ci, loc(i, j), loc(i + 1, j), loc(i + 1, j)});
+    }
+    for (int i = 0; i < na_c; ++i) {
+      model.landmarks.spine_nodes.push_back(first + loc(i, nbl));
+      if (P.support == "spine_ends") {
+        model.landmarks.support_nodes.push_back(first + loc(i, 0));
+        model.landmarks.support_nodes.push_back(first + loc(i, nzs - 1));
+      }
+    }
+    std::sort(model.landmarks.support_nodes.begin(), model.landmarks.support_nodes.end());
+    // The cortical shells, sharing the cores' nodes (Table 1: cortical bone; the cartilage's
+    // cortical layer has the core's linear elastic 50 MPa): on the lateral faces of the swept
+    // ribs and cartilage (the O-grid's boundary faces; the end sections at the spine and the
+    // sternum are bare, they are tied) and on the whole sternum, wherever the face is exterior
+    // to the bones' bricks taken together (a stub of ribs 8-10 covers a patch of the cartilage
+    // above). Thicknesses: (D - d) / 2 of the sections; ASSUMPTION: the sternum's cortex as
+    // thick as the ribs' (1.19 mm; the paper gives none).
+    std::vector<Hex> bone_hexes;
+    for (const int p : {p_ribs, p_cart, p_st})
+      bone_hexes.insert(bone_hexes.end(), mb.parts[uz(p)].hexes.begin(), mb.parts[uz(p)].hexes.end());
+    std::vector<Quad> ext_keys = exterior_faces(bone_hexes);
+    for (Quad& q : ext_keys) std::sort(q.begin(), q.end());
+    std::sort(ext_keys.begin(), ext_keys.end());
+    auto exterior = [&](Quad q) {
+      std::sort(q.begin(), q.end());
+      return std::binary_search(ext_keys.begin(), ext_keys.end(), q);
+    };
+    const double t_rib = 0.5 * (P.rib_outer_diameter - d_rib);
+    const double t_cart = 0.5 * (P.cartilage_outer_diameter - d_cart);
+    const int p_rc = mb.part("ribs_cortex", "cortical_bone", "bone");
+    const int p_cc = mb.part("cartilage_cortex", "hubyx_cartilage", "cartilage");
+    const int p_sc = mb.part("sternum_cortex", "cortical_bone", "bone");
+    for (const auto& [p, t, core] : {std::tuple{p_rc, t_rib, "ribs"}, std::tuple{p_cc, t_cart, "cartilage"},
+                                     std::tuple{p_sc, t_rib, "sternum"}}) {
+      mb.parts[uz(p)].thickness = t;
+      mb.parts[uz(p)].core = core;
+    }
+    const std::size_t nbd = disc.boundary.size();
+    for (const RibInfo& ri : ribs) {
+      const Tube& t = ri.tube;
+      const std::size_t nf = t.ids.size() / t.nn;
+      auto at = [&](std::size_t f, std::size_t j) {
+        return t.ids[f * t.nn + uz(disc.boundary[j % nbd])];
+      };
+      for (std::size_t k = 0; k + 1 < nf; ++k)
+        for (std::size_t j = 0; j < nbd; ++j) {
+          // counter-clockwise about the outward normal: the boundary runs counter-clockwise in
+          // (u, v) and the sweep goes along u x v
+          const Quad q{at(k, j), at(k, j + 1), at(k + 1, j + 1), at(k + 1, j)};
+          if (exterior(q)) mb.quad(k + 1 < ri.rib_frames ? p_rc : p_cc, q);
+        }
+    }
+    for (const Quad& q : exterior_faces(mb.parts[uz(p_st)].hexes)) mb.quad(p_sc, q);
   }
   const std::size_t num_bone_nodes = mb.nodes.size();
 
@@ -1402,7 +1542,9 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
   obst.add_surface(cavity);
   std::vector<ClosedSurface> bone_surfaces;
   for (const int p : {p_ribs, p_cart, p_st, p_sp}) {
-    bone_surfaces.push_back(surface_of(mb.nodes, mb.parts[uz(p)].hexes, mb.parts[uz(p)].name));
+    bone_surfaces.push_back(p == p_sp && hubyx ? spine_surface
+                                               : surface_of(mb.nodes, mb.parts[uz(p)].hexes,
+                                                            mb.parts[uz(p)].name));
     obst.add_surface(bone_surfaces.back());
   }
   const double cell = 0.012 * s;
@@ -1470,7 +1612,9 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
     std::vector<ClosedSurface> holes = bone_surfaces;
     holes.insert(holes.end(), organ_surfaces.begin(), organ_surfaces.end());
     TriGrid all;
-    for (const ThoraxPart& tp : mb.parts) all.add_surface(surface_of(mb.nodes, tp.hexes, tp.name));
+    for (const ThoraxPart& tp : mb.parts)
+      if (!tp.hexes.empty()) all.add_surface(surface_of(mb.nodes, tp.hexes, tp.name));
+    if (hubyx) all.add_surface(spine_surface);  // the cortical shells lie on their cores
     double vfree = enclosed_volume(cavity);
     for (const ClosedSurface& h : holes) vfree -= enclosed_volume(h);
     double dx = std::cbrt(std::max(vfree, 1e-6) / res.particles);
@@ -1507,7 +1651,10 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
   // cartilage, the sternum or the spine and leaves those over the intercostal spaces free (they
   // touch the mediastinum), and the tie moves a node by at most 2.5 mm, about half of the
   // muscle's thinnest cell (lateral, 4.5 mm at default), so no cell inverts.
-  model.ties.push_back({{"ribs", "cartilage", "sternum", "spine"}, {"muscle"}, 0.0025});
+  // hubyx: within 2.5 mm of the cortex's outer face, which lies half the cortical thickness
+  // outside the cores' surfaces (the masters' faces)
+  const double t_half = hubyx ? 0.25 * (P.rib_outer_diameter - d_rib) : 0.0;
+  model.ties.push_back({{"ribs", "cartilage", "sternum", "spine"}, {"muscle"}, 0.0025 + t_half});
   const std::vector<std::string> organs_all = {"lung_left", "lung_right", "heart", "liver", "spleen"};
   const std::vector<std::string> walls = {"ribs", "cartilage", "sternum", "spine", "muscle"};
   // the muscle against the bones where it is not bonded (over most of the cage its inner surface

@@ -7,6 +7,40 @@
 // a merged muscle-and-fat layer and a skin layer, lungs, heart, liver and spleen as closed hex
 // meshes, and the mediastinum as SPH particles filling the rest of the cavity.
 //
+// Two variants (ThoraxParams::variant):
+//  - "surhubyx" (issue 7): every part in bricks; ribs, sternum and spine of polyurethane resin
+//    with the resin-enlarged sections (Eq. 5), the intercostal gap kept, so the cage is taller.
+//  - "hubyx" (issue 9 Sec. 2): the structure of the detailed model SurHUByx was simplified from
+//    (Roth et al. 2013; Chaufer et al. 2023 Sec. 2.1 and Table 4). Ribs, costal cartilage and
+//    sternum are a trabecular brick core wrapped in a cortical shell (4-node shells on the
+//    core's lateral exterior faces, sharing its nodes: no tie), with Table 1's properties and the
+//    original human sections (scenes/homogenize_surhubyx.toml: outer diameter D = 10 mm, core
+//    d = 7.62 mm, cortical thickness (D - d) / 2 = 1.19 mm; the shell's mid-surface is the core's
+//    surface, the modelling choice of scenes/specimen.hpp's bending test, which reproduces the
+//    section's E I within 3 %). The rib-head pitch is the gap plus the original D, not the resin
+//    diameter: SurHUByx kept the intercostal gap while its ribs grew (paper Sec. 2.3.1: "This
+//    resulted in an increase in thoracic height"), so undoing the enlargement gives HUByx's lower
+//    cage (242 mm from the rib 1 to the rib 12 heads, against 277 mm at the defaults). The spine is a cortical
+//    shell tube (HUByx's spine was in shells: the paper's discussion of Table 4), and the mediastinum is about four times
+//    finer (Table 4: 109 000 particles). Soft tissues, organs and their materials are SurHUByx's
+//    (ASSUMPTION: the paper gives HUByx's element counts, not its soft-tissue laws).
+//
+//    What the "default" hubyx model is made of (Table 4, HUByx: 77 800 shells, 36 600 bricks,
+//    109 000 particles; tests/thorax_test.cpp checks these within 5 %):
+//      bricks, 35 300: the rib and cartilage cores on the surhubyx default's stations and O-grid
+//              (12 bricks per station; 12 240 + 3 600), the sternum (648), muscle, skin and
+//              organs as in the surhubyx model (18 800 with the lower cage); no spine bricks;
+//      shells, 15 300: the cortical shells of the ribs and cartilage (8 per station: 8 160 +
+//              2 360) and of the sternum (684), and the spine tube (4 128, 48 around);
+//      particles, 112 000 (spacing 4.1 mm, against 6.8 mm for surhubyx's 26 000);
+//      nodes, 51 800.
+//    LIMITATION: HUByx's 77 800 shells are not reached, and could not be with this model's
+//    surfaces without leaving HUByx's brick count: shells that share the bricks' nodes number
+//    8 per 12 bricks on a rib station, and membranes on every other surface of the model
+//    (muscle, skin, organs) would add under 20 000. The paper does not say where HUByx's shells
+//    are; its spine ("modeled with shell elements in HUByx", with Table 4), vertebrae meshed in
+//    detail, is the likely bulk. A cost comparison must account for the ~62 000 missing shells.
+//
 // This file is geometry only: it knows the material of each part by its library name
 // (scenes/materials/library.toml) but not the material values; io/thorax_scene.cpp turns a
 // ThoraxModel into a SceneSpec (materials from the library, parts, ties, contacts, particles).
@@ -24,7 +58,8 @@
 namespace blunt {
 
 struct ThoraxParams {
-  std::string variant = "surhubyx";    // "surhubyx" (resin ribs); "hubyx" comes with issue 9
+  std::string variant = "surhubyx";    // "surhubyx" (resin ribs) or "hubyx" (cortical shells
+                                       // on trabecular cores, see above)
   std::string resolution = "default";  // "coarse" (a few thousand hexahedra, for tests),
                                        // "default" (about 37 000 hexahedra, 26 000 particles),
                                        // "fine"
@@ -34,6 +69,12 @@ struct ThoraxParams {
   // layer computes them with io/homogenize.hpp from scenes/homogenize_surhubyx.toml).
   double rib_diameter = 0.0132;
   double cartilage_diameter = 0.0132;
+  // hubyx: the original (human) sections, outer diameter D and trabecular core diameter d (m);
+  // the cortical shell is (D - d) / 2 thick on the core's surface. Defaults: the HUByx sections
+  // of scenes/homogenize_surhubyx.toml (the io layer reads them from there). Not scaled.
+  double rib_outer_diameter = 0.010, rib_core_diameter = 0.00762;
+  double cartilage_outer_diameter = 0.010, cartilage_core_diameter = 0.007624;
+  double spine_shell_thickness = 0.0;  // hubyx: the spine tube's cortical wall (m); 0: generator's
   // Anatomical dimensions of the 50th male (m); each is multiplied by the length scale.
   double intercostal_gap = 0.0;   // clear gap between consecutive ribs; 0: the generator's value
   double muscle_thickness = 0.0;  // merged muscle and fat over the sternum; 0: generator's value
@@ -43,12 +84,19 @@ struct ThoraxParams {
                                   // "spine_ends" (the spine's top and bottom faces fixed)
 };
 
+// A part is either bricks (hexes) or 4-node shells (quads, with a thickness).
 struct ThoraxPart {
   std::string name;      // e.g. "ribs", "cartilage", "sternum", "spine", "lung_left", ...
   std::string material;  // library entry, e.g. "resin_bone"
   std::string role;      // "bone", "cartilage", "organ", "muscle", "skin"
   std::vector<std::array<std::int32_t, 8>> hexes;  // indices into ThoraxModel::nodes,
                                                    // blunt's hex node order (positive volume)
+  // shell parts (the hubyx variant): quads into ThoraxModel::nodes, counter-clockwise about the
+  // outward normal; `core` names the brick part whose exterior faces they cover (sharing its
+  // nodes), empty for a free shell surface (the hubyx spine)
+  std::vector<std::array<std::int32_t, 4>> quads;
+  double thickness = 0.0;  // m, shell parts
+  std::string core;
 };
 
 // Nodes of `slave` parts (their exterior nodes) bonded to the faces of `master` parts when they
@@ -104,6 +152,9 @@ struct ThoraxModel {
   std::vector<ThoraxContact> contacts;
   ThoraxLandmarks landmarks;
   ThoraxAnthropometry anthropometry;
+
+  std::size_t num_hexes() const;
+  std::size_t num_shells() const;
 };
 
 // Deterministic: the same parameters give the same model, bit for bit. Throws InputError for
@@ -114,7 +165,8 @@ ThoraxModel generate_thorax(const ThoraxParams& params);
 // three normalised edge vectors at the corner (1 for a cube, <= 0 for an inverted corner).
 double scaled_jacobian(const std::array<std::array<double, 3>, 8>& x);
 
-// A 64-bit FNV-1a hash of the model's nodes, hexes and particles (bit patterns), for tests.
+// A 64-bit FNV-1a hash of the model's nodes, hexes, shells (quads and thickness, parts that have
+// them) and particles (bit patterns), for tests.
 std::uint64_t thorax_hash(const ThoraxModel& m);
 
 }  // namespace blunt

@@ -318,12 +318,14 @@ def material_lines(vals):
     return out
 
 
-THORAX_RE = re.compile(r"^BM_ThoraxCycle/(?P<threads>\d+)(?:/.*)?$")
+# BM_ThoraxCycle/<variant>/<threads>; results from before issue 9 have no variant (surhubyx)
+THORAX_RE = re.compile(r"^BM_ThoraxCycle/(?:(?P<variant>[a-z]+)/)?(?P<threads>\d+)(?:/.*)?$")
 
 
 def thorax_lines(data):
-    """The whole cycle of the default thorax model (bench/bench_thorax.cpp), per thread count:
-    ms per cycle, ns per element- and item-cycle, and the passes in us per cycle (medians)."""
+    """The whole cycle of the default thorax model (bench/bench_thorax.cpp), per variant and
+    thread count: ms per cycle, ns per element- and item-cycle, and the passes in us per cycle
+    (medians)."""
     rows = {}
     for b in data["benchmarks"]:
         m = THORAX_RE.match(b.get("run_name") or b.get("name", ""))
@@ -331,7 +333,7 @@ def thorax_lines(data):
             continue
         if b.get("run_type") == "aggregate" and b.get("aggregate_name") != "median":
             continue
-        t = int(m["threads"])
+        t = (m["variant"] or "surhubyx", int(m["threads"]))
         if b.get("run_type") != "aggregate" and t in rows:
             continue
         rows[t] = b
@@ -340,17 +342,20 @@ def thorax_lines(data):
     passes = sorted({k[len("pass_us/"):] for r in rows.values() for k in r if k.startswith("pass_us/")})
     out = ["## Thorax model, whole cycle (issue 7)", "",
            "`BM_ThoraxCycle`: `Solver::step()` of the default procedural thorax with the case-A "
-           "impactor (elements, SPH, contacts, ties); passes in microseconds per cycle.", "",
-           "| threads | elements | particles | ms / cycle | ns / element-cycle | "
+           "impactor (elements, SPH, contacts, ties), variants surhubyx (all bricks) and hubyx "
+           "(cortical shells on trabecular cores, shell spine, 109 000 particles; scenes/thorax.hpp); "
+           "elements are hexahedra and shells; passes in microseconds per cycle.", "",
+           "| variant | threads | elements | particles | ms / cycle | ns / element-cycle | "
            "ns / (element + particle)-cycle | " + " | ".join(passes) + " |",
-           "|---:|---:|---:|---:|---:|---:|" + "---:|" * len(passes)]
-    for t in sorted(rows):
-        r = rows[t]
+           "|---|---:|---:|---:|---:|---:|---:|" + "---:|" * len(passes)]
+    for key in sorted(rows):
+        variant, t = key
+        r = rows[key]
         if r.get("error_occurred"):
-            out.append(f"| {t} | error: {r.get('error_message', 'error')} |")
+            out.append(f"| {variant} | {t} | error: {r.get('error_message', 'error')} |")
             continue
         cyc = r.get("ns_per_cycle")
-        out.append(f"| {t} | {fmt(r.get('elements'), 0)} | {fmt(r.get('particles'), 0)} | "
+        out.append(f"| {variant} | {t} | {fmt(r.get('elements'), 0)} | {fmt(r.get('particles'), 0)} | "
                    f"{fmt(None if cyc is None else cyc * 1e-6, 2)} | {fmt(r.get('ns_per_elem_cycle'))} | "
                    f"{fmt(r.get('ns_per_item_cycle'))} | "
                    + " | ".join(fmt(r.get('pass_us/' + p), 0) for p in passes) + " |")

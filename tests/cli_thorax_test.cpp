@@ -82,4 +82,24 @@ TEST_F(CliThorax, ValidateWritesAReport) {
   EXPECT_EQ(blunt("validate --cases d").rc, 2);
 }
 
+// --variant (issue 9 Sec. 2): both variants of a case, each named in the report; an unknown
+// variant is a clear error before anything runs.
+TEST_F(CliThorax, ValidateBothVariants) {
+  const CommandResult bad = blunt("validate --variant bogus -q -o badval");
+  EXPECT_EQ(bad.rc, 2) << bad.output;
+  EXPECT_NE(bad.output.find("unknown variant 'bogus' (surhubyx, hubyx or both)"),
+            std::string::npos)
+      << bad.output;
+  EXPECT_FALSE(fs::exists(dir_.path() / "badval" / "report.md"));
+  const CommandResult r = blunt("validate --variant both --cases c --resolution coarse "
+                                "--end-time '0.01 ms' -q -t 2 -o val");
+  ASSERT_EQ(r.rc, 0) << r.output;
+  const std::string report = read_file(dir_.path() / "val" / "report.md");
+  EXPECT_NE(report.find("## Case C (surhubyx thorax)"), std::string::npos) << report;
+  EXPECT_NE(report.find("## Case C (hubyx thorax)"), std::string::npos) << report;
+  EXPECT_NE(report.find("| C | hubyx |"), std::string::npos) << report;  // the cost table
+  EXPECT_TRUE(fs::exists(dir_.path() / "val" / "case_c" / "measurements.csv"));
+  EXPECT_TRUE(fs::exists(dir_.path() / "val" / "case_c_hubyx" / "measurements.csv"));
+}
+
 }  // namespace

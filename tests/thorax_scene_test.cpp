@@ -141,5 +141,87 @@ TEST(ThoraxScene, CoarseModelTakesCaseAImpactFor1ms) {
   EXPECT_GT(r.histories.num_rows(), 50u);
 }
 
+// ---- the hubyx variant (issue 9 Sec. 2)
+
+// The coarse hubyx thorax in a scene: shell parts for the cortices (sharing their cores' nodes:
+// no new node) and the spine, with their thicknesses; the cortical shells' nodes are the cores'.
+TEST(ThoraxScene, HubyxVariantBuildsShellParts) {
+  const SceneSpec spec = read_scene_file(kScene, {{"thorax.variant", "\"hubyx\""}});
+  ASSERT_TRUE(spec.thorax);
+  const ThoraxModel& t = *spec.thorax;
+  const BuiltScene s = build_scene(spec);
+  const Model& m = s.model;
+  std::size_t hexes = 0, shells = 0;
+  for (const ThoraxPart& tp : t.parts) {
+    const int p = part_of(m, tp.name);
+    ASSERT_GE(p, 0) << tp.name;
+    const Part& mp = m.registry.parts[static_cast<std::size_t>(p)];
+    EXPECT_EQ(mp.num_elem, tp.hexes.size() + tp.quads.size()) << tp.name;
+    EXPECT_EQ(mp.material, tp.material);
+    if (!tp.quads.empty()) {
+      EXPECT_FALSE(mp.shell_groups.empty()) << tp.name;
+      EXPECT_DOUBLE_EQ(mp.thickness, tp.thickness) << tp.name;
+    }
+    hexes += tp.hexes.size();
+    shells += tp.quads.size();
+  }
+  EXPECT_GT(shells, 0u);
+  EXPECT_EQ(m.num_shells(), shells);
+  EXPECT_EQ(m.num_elements(), hexes + shells);
+  EXPECT_EQ(m.nodes.size(), t.nodes.size());  // every generated node, none added
+  EXPECT_EQ(m.particles.size(), t.particles.size());
+  ASSERT_FALSE(m.contacts.empty());
+  EXPECT_EQ(contact_penetrations(m, 0).count, 0);  // the impactor on the skin
+}
+
+TEST(ThoraxScene, HubyxVariantBadInput) {
+  auto error_of = [](const std::string& extra) {
+    try {
+      read_scene_string("[thorax]\nresolution = \"coarse\"\nvariant = \"hubyx\"\n" + extra +
+                            "\n[run]\nend_time = \"1 ms\"\n",
+                        "bad.toml");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error_of("rib_diameter = \"10 mm\"").find("rib_diameter"), std::string::npos);
+  EXPECT_NE(error_of("spine_shell_thickness = \"-1 mm\"").find("spine_shell_thickness"),
+            std::string::npos);
+  // and the surhubyx variant has no shell spine
+  try {
+    read_scene_string("[thorax]\nresolution = \"coarse\"\nspine_shell_thickness = \"2 mm\"\n",
+                      "bad.toml");
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("hubyx variant only"), std::string::npos) << e.what();
+  }
+  try {
+    read_scene_string("[thorax]\nresolution = \"coarse\"\nvariant = \"walt\"\n", "bad.toml");
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("surhubyx or hubyx"), std::string::npos) << e.what();
+  }
+}
+
+// The coarse hubyx thorax under the case-A projectile runs a few hundred cycles (0.1 ms, about 230) stably:
+// no inverted element, energy balance within 1 %, the projectile slowed by the chest.
+TEST(ThoraxScene, CoarseHubyxTakesCaseAImpactStably) {
+  const SceneSpec spec = read_scene_file(
+      kScene, {{"thorax.variant", "\"hubyx\""}, {"run.end_time", "\"0.1 ms\""}});
+  BuiltScene s = build_scene(spec);
+  RunConfig cfg;
+  cfg.threads = 2;
+  const RunResult r = run_model(s, cfg);
+  ASSERT_FALSE(r.failed) << r.failure;
+  std::printf("  coarse hubyx: %lld cycles, energy error %+.4f %%\n",
+              static_cast<long long>(r.cycles), 100.0 * r.final_energy.relative_error);
+  EXPECT_GE(r.cycles, 200);
+  EXPECT_LT(std::abs(r.final_energy.relative_error), 0.01);
+  const RigidBody& imp = s.model.rigid_bodies[0];
+  EXPECT_GT(imp.v[1], -20.0);
+  EXPECT_LT(imp.v[1], 0.0);
+}
+
 }  // namespace
 }  // namespace blunt

@@ -10,6 +10,7 @@
 #include <map>
 #include <set>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "engine/error.hpp"
@@ -22,15 +23,18 @@ namespace {
 using V3 = std::array<double, 3>;
 using HexX = std::array<std::array<double, 3>, 8>;
 
-// Generated once per (resolution, percentile): the default model takes about two seconds.
-const ThoraxModel& model(const std::string& resolution, int percentile = 50) {
-  static std::map<std::pair<std::string, int>, ThoraxModel> cache;
-  const auto key = std::make_pair(resolution, percentile);
+// Generated once per (resolution, percentile, variant): the default model takes about two
+// seconds.
+const ThoraxModel& model(const std::string& resolution, int percentile = 50,
+                         const std::string& variant = "surhubyx") {
+  static std::map<std::tuple<std::string, int, std::string>, ThoraxModel> cache;
+  const auto key = std::make_tuple(resolution, percentile, variant);
   auto it = cache.find(key);
   if (it == cache.end()) {
     ThoraxParams p;
     p.resolution = resolution;
     p.percentile = percentile;
+    p.variant = variant;
     it = cache.emplace(key, generate_thorax(p)).first;
   }
   return it->second;
@@ -413,6 +417,123 @@ void overlap_check(const ThoraxModel& m) {
 
 TEST(ThoraxGenerator, PartsDoNotOverlap) { overlap_check(model("coarse")); }
 
+// ---- the hubyx variant (issue 9 Sec. 2)
+
+// Its parts and materials, the shells on the cores' exterior faces (every shell node a node of
+// its core, the quads outward), the sections and the lower cage.
+void expect_hubyx_structure(const ThoraxModel& m, const std::string& res) {
+  const std::map<std::string, std::pair<std::string, std::string>> expected = {
+      // name -> material, core ("" for a brick part or the free spine tube)
+      {"ribs", {"trabecular_bone", ""}},          {"cartilage", {"hubyx_cartilage", ""}},
+      {"sternum", {"trabecular_bone", ""}},       {"spine", {"cortical_bone", ""}},
+      {"ribs_cortex", {"cortical_bone", "ribs"}}, {"cartilage_cortex", {"hubyx_cartilage", "cartilage"}},
+      {"sternum_cortex", {"cortical_bone", "sternum"}},
+      {"lung_left", {"sebs_organ_gel", ""}},      {"lung_right", {"sebs_organ_gel", ""}},
+      {"heart", {"sebs_organ_gel", ""}},          {"liver", {"sebs_organ_gel", ""}},
+      {"spleen", {"sebs_organ_gel", ""}},         {"muscle", {"sebs_muscle", ""}},
+      {"skin", {"vinyl_skin", ""}}};
+  ASSERT_EQ(m.parts.size(), expected.size()) << res;
+  std::set<std::int32_t> hex_nodes;
+  for (const ThoraxPart& p : m.parts)
+    for (const auto& h : p.hexes) hex_nodes.insert(h.begin(), h.end());
+  for (const ThoraxPart& p : m.parts) {
+    ASSERT_TRUE(expected.count(p.name)) << p.name;
+    EXPECT_EQ(p.material, expected.at(p.name).first) << p.name;
+    EXPECT_EQ(p.core, expected.at(p.name).second) << p.name;
+    const bool shell = p.name == "spine" || !p.core.empty();
+    EXPECT_EQ(p.hexes.empty(), shell) << p.name;
+    EXPECT_EQ(p.quads.empty(), !shell) << p.name;
+    if (!shell) continue;
+    EXPECT_GT(p.thickness, 0.0) << p.name;
+    if (p.core.empty()) {  // the spine: a free tube, no brick shares its nodes
+      for (const auto& q : p.quads)
+        for (const std::int32_t n : q) EXPECT_EQ(hex_nodes.count(n), 0u) << p.name;
+      continue;
+    }
+    // every shell is an exterior face of its core's bricks (so every shell node is a core
+    // node), normal pointing away from the brick's centre
+    static constexpr int kFace[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
+                                        {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+    std::map<std::array<std::int32_t, 4>, std::pair<int, V3>> faces;  // count, brick centre
+    for (const auto& h : part(m, p.core).hexes) {
+      V3 c{0, 0, 0};
+      for (const std::int32_t n : h)
+        for (std::size_t d = 0; d < 3; ++d) c[d] += m.nodes[static_cast<std::size_t>(n)][d] / 8.0;
+      for (const auto& f : kFace) {
+        std::array<std::int32_t, 4> k{};
+        for (std::size_t a = 0; a < 4; ++a) k[a] = h[static_cast<std::size_t>(f[a])];
+        std::sort(k.begin(), k.end());
+        auto& e = faces[k];
+        ++e.first;
+        e.second = c;
+      }
+    }
+    std::size_t bad_node = 0, inward = 0, interior = 0;
+    for (const auto& q : p.quads) {
+      std::array<std::int32_t, 4> k = q;
+      std::sort(k.begin(), k.end());
+      const auto it = faces.find(k);
+      if (it == faces.end()) {
+        ++bad_node;
+        continue;
+      }
+      if (it->second.first != 1) ++interior;
+      const V3 &a = m.nodes[static_cast<std::size_t>(q[0])], &b = m.nodes[static_cast<std::size_t>(q[1])],
+               &c = m.nodes[static_cast<std::size_t>(q[2])], &d = m.nodes[static_cast<std::size_t>(q[3])];
+      const V3 d1{c[0] - a[0], c[1] - a[1], c[2] - a[2]}, d2{d[0] - b[0], d[1] - b[1], d[2] - b[2]};
+      const V3 nrm{d1[1] * d2[2] - d1[2] * d2[1], d1[2] * d2[0] - d1[0] * d2[2], d1[0] * d2[1] - d1[1] * d2[0]};
+      const V3& hc = it->second.second;
+      const V3 out{(a[0] + c[0]) / 2 - hc[0], (a[1] + c[1]) / 2 - hc[1], (a[2] + c[2]) / 2 - hc[2]};
+      if (nrm[0] * out[0] + nrm[1] * out[1] + nrm[2] * out[2] <= 0.0) ++inward;
+    }
+    EXPECT_EQ(bad_node, 0u) << res << " " << p.name << ": shells not on a face of the core";
+    EXPECT_EQ(interior, 0u) << res << " " << p.name;
+    EXPECT_EQ(inward, 0u) << res << " " << p.name;
+  }
+  // the original sections (scenes/homogenize_surhubyx.toml) and cortical thicknesses
+  EXPECT_NEAR(part(m, "ribs_cortex").thickness, 0.5 * (0.010 - 0.00762), 1e-12);
+  EXPECT_NEAR(part(m, "cartilage_cortex").thickness, 0.5 * (0.010 - 0.007624), 1e-12);
+  EXPECT_NEAR(part(m, "spine").thickness, 0.002, 1e-12);
+  // the cage of HUByx: rib-head pitch = the 12 mm gap + the original 10 mm section, 11 pitches
+  EXPECT_NEAR(m.anthropometry.cage_height, 11 * (0.012 + 0.010), 1e-9);
+  EXPECT_FALSE(m.landmarks.spine_nodes.empty());
+}
+
+TEST(ThoraxHubyx, CoarseStructureQualityAndDeterminism) {
+  const ThoraxModel& h = model("coarse", 50, "hubyx");
+  expect_hubyx_structure(h, "coarse");
+  expect_quality(h, "coarse");
+  // the surhubyx cage is taller: the same gap with the 13.2 mm resin ribs
+  EXPECT_GT(model("coarse").anthropometry.cage_height, h.anthropometry.cage_height + 0.03);
+  ThoraxParams p;
+  p.resolution = "coarse";
+  p.variant = "hubyx";
+  const ThoraxModel again = generate_thorax(p);
+  EXPECT_EQ(thorax_hash(again), thorax_hash(h));
+  EXPECT_NE(thorax_hash(h), thorax_hash(model("coarse")));
+  p.spine_shell_thickness = 0.003;  // the shells' thickness is in the hash
+  const ThoraxModel thicker = generate_thorax(p);
+  EXPECT_EQ(thicker.nodes, h.nodes);
+  EXPECT_NE(thorax_hash(thicker), thorax_hash(h));
+}
+
+// The counts of HUByx (Chaufer et al. 2023 Table 4: 36 600 bricks, 109 000 particles) at the
+// default resolution, and the shells that this model has (scenes/thorax.hpp: about 15 300, not
+// HUByx's 77 800; the LIMITATION there).
+TEST(ThoraxHubyx, DefaultCountsMatchTheDocumentedRanges) {
+  const ThoraxModel& h = model("default", 50, "hubyx");
+  std::printf("  hubyx default: %zu bricks, %zu shells, %zu particles (spacing %.2f mm), %zu nodes\n",
+              h.num_hexes(), h.num_shells(), h.particles.size(), 1e3 * h.particle_spacing,
+              h.nodes.size());
+  EXPECT_NEAR(static_cast<double>(h.num_hexes()), 36600.0, 0.05 * 36600.0);
+  EXPECT_NEAR(static_cast<double>(h.particles.size()), 109000.0, 0.05 * 109000.0);
+  EXPECT_NEAR(static_cast<double>(h.num_shells()), 15300.0, 0.05 * 15300.0);
+  // the particles: about 4.2 times as many as the surhubyx model's, so a spacing 1.6 times finer
+  EXPECT_LT(h.particle_spacing, model("default").particle_spacing / 1.5);
+  expect_hubyx_structure(h, "default");
+  expect_quality(h, "default");
+}
+
 TEST(ThoraxGenerator, BadInputIsAnInputError) {
   auto gen = [](auto change) {
     ThoraxParams p;
@@ -422,7 +543,16 @@ TEST(ThoraxGenerator, BadInputIsAnInputError) {
   };
   EXPECT_THROW(gen([](ThoraxParams& p) { p.resolution = "medium"; }), InputError);
   EXPECT_THROW(gen([](ThoraxParams& p) { p.variant = "walt"; }), InputError);
-  EXPECT_THROW(gen([](ThoraxParams& p) { p.variant = "hubyx"; }), InputError);
+  EXPECT_THROW(gen([](ThoraxParams& p) {
+                 p.variant = "hubyx";
+                 p.rib_outer_diameter = p.rib_core_diameter;  // no cortex
+               }),
+               InputError);
+  EXPECT_THROW(gen([](ThoraxParams& p) {
+                 p.variant = "hubyx";
+                 p.spine_shell_thickness = -0.001;
+               }),
+               InputError);
   EXPECT_THROW(gen([](ThoraxParams& p) { p.support = "clamped"; }), InputError);
   EXPECT_THROW(gen([](ThoraxParams& p) { p.percentile = 25; }), InputError);
   EXPECT_THROW(gen([](ThoraxParams& p) { p.scale = -1.0; }), InputError);

@@ -414,23 +414,35 @@ int cmd_validate(const ValidateArgs& a) {
       }
     }
     if (cases.empty()) throw InputError("error: --cases: no case given");
+    // the thorax variants: the surhubyx scenes bir_case_<x>.toml, the hubyx ones
+    // bir_case_<x>_hubyx.toml (outputs case_<x> and case_<x>_hubyx)
+    std::vector<std::string> variants;
+    if (a.variant == "both")
+      variants = {"surhubyx", "hubyx"};
+    else if (a.variant == "surhubyx" || a.variant == "hubyx")
+      variants = {a.variant};
+    else
+      throw InputError("error: --variant: unknown variant '" + a.variant +
+                       "' (surhubyx, hubyx or both)");
     const fs::path scenes =
         a.scenes.empty() ? fs::path(BLUNT_SOURCE_DIR) / "scenes" : fs::path(a.scenes);
     const fs::path out(a.out);
     fs::create_directories(out);
     std::vector<CaseRun> runs;
     int rc = 0;
+    for (const std::string& variant : variants)
     for (const std::string& c : cases) {
+      const std::string stem = "case_" + c + (variant == "hubyx" ? "_hubyx" : "");
       RunArgs ra;
-      ra.scene = (scenes / ("bir_case_" + c + ".toml")).string();
+      ra.scene = (scenes / ("bir_" + stem + ".toml")).string();
       ra.threads = a.threads;
-      ra.out = (out / ("case_" + c)).string();
+      ra.out = (out / stem).string();
       ra.quiet = a.quiet;
       ra.corridors = a.corridors;
-      ra.sets = {"thorax.resolution=" + a.resolution, "thorax.variant=" + a.variant};
+      ra.sets = {"thorax.resolution=" + a.resolution, "thorax.variant=" + variant};
       if (!a.end_time.empty()) ra.sets.push_back("run.end_time=" + a.end_time);
       fmt::print(stderr, "validate: case {} ({}, {}, {} thread(s))\n",
-                 static_cast<char>(std::toupper(static_cast<unsigned char>(c[0]))), a.variant,
+                 static_cast<char>(std::toupper(static_cast<unsigned char>(c[0]))), variant,
                  a.resolution, a.threads);
       RunRecord rec;
       const int code = execute_run(ra, &rec);
@@ -438,8 +450,8 @@ int cmd_validate(const ValidateArgs& a) {
       CaseRun cr;
       cr.name = std::string(1, static_cast<char>(std::toupper(static_cast<unsigned char>(c[0]))));
       cr.scene = ra.scene;
-      cr.dir = "case_" + c;
-      cr.variant = a.variant;
+      cr.dir = stem;
+      cr.variant = variant;
       cr.resolution = a.resolution;
       if (rec.measurements) cr.m = *rec.measurements;
       for (const std::string& p : rec.plots) cr.plots.push_back(cr.dir + "/" + p);

@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
   val_cmd->add_option("--cases", val.cases, "comma-separated cases (default a,b,c)");
   val_cmd->add_option("--threads,-t", val.threads, "worker threads")->check(CLI::Range(1, 256));
   val_cmd->add_option("--resolution", val.resolution, "thorax resolution: coarse, default, fine");
-  val_cmd->add_option("--variant", val.variant, "thorax variant (surhubyx)");
+  val_cmd->add_option("--variant", val.variant, "thorax variant: surhubyx (default), hubyx or both");
   val_cmd->add_option("--corridors", val.corridors, "directory of corridor files");
   val_cmd->add_option("--out,-o", val.out, "output directory (default out/validate)");
   val_cmd->add_option("--end-time", val.end_time, "override each case's end time, e.g. \"1 ms\"");
