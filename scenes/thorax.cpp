@@ -1293,7 +1293,9 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
   // bone (above rib 1, below the costal margin and rib 12).
   const double z_top = zmax + 0.020 * s, z_bot = zmin - 0.020 * s;
   // ---- spine
-  ClosedSurface spine_surface;  // hubyx: the shell tube closed by two caps
+  // hubyx: the shell tube's outer face (its mid-surface + half the thickness: what the organs
+  // and the particles must keep clear of) closed by two caps
+  ClosedSurface spine_surface;
   if (!hubyx) {
     const DiscMesh sd = disc_mesh(R_sp, res.spine_nc, res.spine_nr);
     // stations with one at z = 0 (the gauge)
@@ -1336,9 +1338,9 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
     for (int j = 0; j < nzs; ++j)
       for (int i = 0; i < na_c; ++i) {
         const double th = 2.0 * kPi * i / na_c;
-        const V3 x{R_sp * std::cos(th), R_sp * std::sin(th), zsp[uz(j)]};
-        mb.node(x);
-        spine_surface.nodes.push_back(x);
+        mb.node({R_sp * std::cos(th), R_sp * std::sin(th), zsp[uz(j)]});
+        const double r_out = R_sp + 0.5 * t_sp;
+        spine_surface.nodes.push_back({r_out * std::cos(th), r_out * std::sin(th), zsp[uz(j)]});
       }
     auto loc = [&](int i, int j) { return static_cast<std::int32_t>(((i % na_c) + na_c) % na_c + na_c * j); };
     for (int j = 0; j + 1 < nzs; ++j)

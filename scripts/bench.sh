@@ -4,7 +4,8 @@
 #
 #   scripts/bench.sh            full sweep: every benchmark, min time 0.5 s, 3 repetitions, medians
 #   scripts/bench.sh --short    CI: a few small cases, BM_WholeCycle/37000/{1,2}, the material
-#                               checks (elastic, Johnson-Cook, Ogden) and BM_ThoraxCycle/{1,2},
+#                               checks (elastic, Johnson-Cook, Ogden) and
+#                               BM_ThoraxCycle/{surhubyx,hubyx}/{1,2},
 #                               min time 0.05 s
 #   scripts/bench.sh --no-build run the existing binary as it is
 #   scripts/bench.sh -- ARGS    extra arguments for blunt_bench (e.g. -- --benchmark_filter=HexForce)

@@ -340,7 +340,7 @@ def thorax_lines(data):
     if not rows:
         return []
     passes = sorted({k[len("pass_us/"):] for r in rows.values() for k in r if k.startswith("pass_us/")})
-    out = ["## Thorax model, whole cycle (issue 7)", "",
+    out = ["## Thorax model, whole cycle (issues 7 and 9)", "",
            "`BM_ThoraxCycle`: `Solver::step()` of the default procedural thorax with the case-A "
            "impactor (elements, SPH, contacts, ties), variants surhubyx (all bricks) and hubyx "
            "(cortical shells on trabecular cores, shell spine, 109 000 particles; scenes/thorax.hpp); "
@@ -348,7 +348,7 @@ def thorax_lines(data):
            "| variant | threads | elements | particles | ms / cycle | ns / element-cycle | "
            "ns / (element + particle)-cycle | " + " | ".join(passes) + " |",
            "|---|---:|---:|---:|---:|---:|---:|" + "---:|" * len(passes)]
-    for key in sorted(rows):
+    for key in sorted(rows, key=lambda k: (k[0] != "surhubyx", k)):  # surhubyx first
         variant, t = key
         r = rows[key]
         if r.get("error_occurred"):

@@ -85,17 +85,20 @@ TEST(ThoraxScene, AnthropometryWithinHumanRanges) {
                         << "]";
 }
 
+// The error of a coarse thorax scene with `extra` keys in [thorax], or "no error".
+std::string thorax_error(const std::string& extra) {
+  try {
+    read_scene_string("[thorax]\nresolution = \"coarse\"\n" + extra +
+                          "\n[run]\nend_time = \"1 ms\"\n",
+                      "bad.toml");
+  } catch (const InputError& e) {
+    return std::string(e.what());
+  }
+  return std::string("no error");
+}
+
 TEST(ThoraxScene, BadInputNamesTheKey) {
-  auto error_of = [](const std::string& extra) {
-    try {
-      read_scene_string("[thorax]\nresolution = \"coarse\"\n" + extra +
-                            "\n[run]\nend_time = \"1 ms\"\n",
-                        "bad.toml");
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
+  const auto error_of = thorax_error;
   EXPECT_NE(error_of("colour = 3").find("colour"), std::string::npos);
   EXPECT_NE(error_of("percentile = 42").find("bad.toml"), std::string::npos);
   EXPECT_NE(error_of("rib_diameter = \"-3 mm\"").find("rib_diameter"), std::string::npos);
@@ -175,33 +178,15 @@ TEST(ThoraxScene, HubyxVariantBuildsShellParts) {
 }
 
 TEST(ThoraxScene, HubyxVariantBadInput) {
-  auto error_of = [](const std::string& extra) {
-    try {
-      read_scene_string("[thorax]\nresolution = \"coarse\"\nvariant = \"hubyx\"\n" + extra +
-                            "\n[run]\nend_time = \"1 ms\"\n",
-                        "bad.toml");
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
-  EXPECT_NE(error_of("rib_diameter = \"10 mm\"").find("rib_diameter"), std::string::npos);
-  EXPECT_NE(error_of("spine_shell_thickness = \"-1 mm\"").find("spine_shell_thickness"),
+  const std::string hubyx = "variant = \"hubyx\"\n";
+  EXPECT_NE(thorax_error(hubyx + "rib_diameter = \"10 mm\"").find("rib_diameter"),
             std::string::npos);
-  // and the surhubyx variant has no shell spine
-  try {
-    read_scene_string("[thorax]\nresolution = \"coarse\"\nspine_shell_thickness = \"2 mm\"\n",
-                      "bad.toml");
-    ADD_FAILURE() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("hubyx variant only"), std::string::npos) << e.what();
-  }
-  try {
-    read_scene_string("[thorax]\nresolution = \"coarse\"\nvariant = \"walt\"\n", "bad.toml");
-    ADD_FAILURE() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("surhubyx or hubyx"), std::string::npos) << e.what();
-  }
+  EXPECT_NE(thorax_error(hubyx + "spine_shell_thickness = \"-1 mm\"").find("spine_shell_thickness"),
+            std::string::npos);
+  // the surhubyx variant has no shell spine
+  EXPECT_NE(thorax_error("spine_shell_thickness = \"2 mm\"").find("hubyx variant only"),
+            std::string::npos);
+  EXPECT_NE(thorax_error("variant = \"walt\"").find("surhubyx or hubyx"), std::string::npos);
 }
 
 // The coarse hubyx thorax under the case-A projectile runs a few hundred cycles (0.1 ms, about 230) stably:

@@ -511,9 +511,10 @@ TEST(ThoraxHubyx, CoarseStructureQualityAndDeterminism) {
   const ThoraxModel again = generate_thorax(p);
   EXPECT_EQ(thorax_hash(again), thorax_hash(h));
   EXPECT_NE(thorax_hash(h), thorax_hash(model("coarse")));
-  p.spine_shell_thickness = 0.003;  // the shells' thickness is in the hash
+  p.spine_shell_thickness = 0.003;  // a parameter of the model and of its hash
   const ThoraxModel thicker = generate_thorax(p);
-  EXPECT_EQ(thicker.nodes, h.nodes);
+  EXPECT_DOUBLE_EQ(part(thicker, "spine").thickness, 0.003);
+  EXPECT_EQ(thicker.num_shells(), h.num_shells());
   EXPECT_NE(thorax_hash(thicker), thorax_hash(h));
 }
 
