@@ -1665,8 +1665,19 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
   // muscle's (finer, several per bone face) nodes as slaves on the bones' faces, the springs of
   // several slaves added up on one light node of the sternum's edge and drove it unstable in
   // the case-A run (the energy balance then gained 13 J in 0.1 ms).
-  model.contacts.push_back({{"muscle"}, {"ribs", "cartilage", "sternum", "spine"}, false, false});
-  model.contacts.push_back({walls, organs_all, false});
+  if (!hubyx) {
+    model.contacts.push_back({{"muscle"}, {"ribs", "cartilage", "sternum", "spine"}, false, false});
+    model.contacts.push_back({walls, organs_all, false});
+  } else {
+    // the shell spine in contacts of its own: a contact gives all its slave nodes the largest
+    // half thickness of its shell slave parts (scenes/builder.cpp), which would put the bricks'
+    // nodes 1 mm off their faces (and 9 rib nodes initially inside the organs at default)
+    const std::vector<std::string> cores = {"ribs", "cartilage", "sternum"};
+    model.contacts.push_back({{"muscle"}, cores, false, false});
+    model.contacts.push_back({{"muscle"}, {"spine"}, false, false});
+    model.contacts.push_back({{"ribs", "cartilage", "sternum", "muscle"}, organs_all, false});
+    model.contacts.push_back({{"spine"}, organs_all, false});
+  }
   model.contacts.push_back({{"heart"}, {"lung_left", "lung_right"}, false});
   model.contacts.push_back({{"liver"}, {"lung_right", "heart", "spleen"}, false});
   model.contacts.push_back({{"spleen"}, {"lung_left"}, false});

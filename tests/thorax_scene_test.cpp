@@ -175,6 +175,20 @@ TEST(ThoraxScene, HubyxVariantBuildsShellParts) {
   EXPECT_EQ(m.particles.size(), t.particles.size());
   ASSERT_FALSE(m.contacts.empty());
   EXPECT_EQ(contact_penetrations(m, 0).count, 0);  // the impactor on the skin
+  // no node starts inside a face (the shell spine has contacts of its own, so its half
+  // thickness is not given to the bricks' nodes); the particles' contact moves its own out.
+  // KNOWN: at this coarse resolution 5 nodes of the left lung start in the thin (7.6 mm) coarse
+  // ribs, between the rays that cut the organ (the default model has none: blunt check
+  // scenes/bir_case_a_hubyx.toml)
+  BuiltScene sm = build_scene(spec);
+  for (std::size_t c = 0; c < sm.model.surface_contacts.size(); ++c) {
+    const SurfaceContact& sc = sm.model.surface_contacts[c];
+    if (sc.particle_slaves) continue;
+    const PenetrationReport pr = surface_contact_penetrations(sm.model, c);
+    const bool organs_on_cores = sc.name.rfind("ribs+cartilage+sternum+muscle", 0) == 0;
+    EXPECT_LE(pr.count, organs_on_cores ? 5 : 0)
+        << "contact " << c << " (" << sc.name << "): deepest " << pr.depth << " m at node " << pr.node;
+  }
 }
 
 TEST(ThoraxScene, HubyxVariantBadInput) {
