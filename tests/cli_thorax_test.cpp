@@ -5,6 +5,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "test_util.hpp"
@@ -80,6 +81,21 @@ TEST_F(CliThorax, ValidateWritesAReport) {
   EXPECT_TRUE(fs::exists(dir_.path() / "val" / "case_a" / "measurements.csv"));
   EXPECT_TRUE(fs::exists(dir_.path() / "val" / "case_c" / "measurements.csv"));
   EXPECT_EQ(blunt("validate --cases d").rc, 2);
+}
+
+// The hubyx variant's shell parts have no hex groups (the mass sum once indexed them).
+TEST_F(CliThorax, AnthropometryOfTheHubyxVariant) {
+  std::string scene = read_file(kScene);
+  scene.replace(scene.find("[thorax]\n"), 9, "[thorax]\nvariant = \"hubyx\"\n");
+  const fs::path path = dir_.path() / "hubyx_coarse.toml";
+  {
+    std::ofstream out(path);
+    out << scene;
+  }
+  const CommandResult r = blunt("anthropometry '" + path.string() + "'");
+  EXPECT_NE(r.output.find("variant hubyx"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("rib-cage height 242.0 mm"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("total mass"), std::string::npos) << r.output;
 }
 
 // --variant (issue 9 Sec. 2): both variants of a case, each named in the report; an unknown

@@ -651,8 +651,9 @@ int cmd_anthropometry(const std::string& path) {
     if (!spec.thorax) throw InputError(path + ": error: the scene has no [thorax] section");
     const BuiltScene scene = build_scene(spec);
     double mass = 0.0;
-    for (const Part& p : scene.model.registry.parts)
-      if (!scene.model.groups[static_cast<std::size_t>(p.groups.at(0))].rigid) mass += p.mass;
+    for (const Part& p : scene.model.registry.parts)  // (shell parts have no hex groups)
+      if (p.groups.empty() || !scene.model.groups[static_cast<std::size_t>(p.groups[0])].rigid)
+        mass += p.mass;
     for (std::size_t i = 0; i < scene.model.particles.size(); ++i)
       mass += scene.model.particles.mass[i];
     const ThoraxModel& t = *spec.thorax;
