@@ -23,6 +23,12 @@ class CliThorax : public ::testing::Test {
   CommandResult blunt(const std::string& args) const {
     return blunt::test::run_in(dir_.path(), BLUNT_EXE, args);
   }
+  // `blunt validate ARGS -q -t 2 -o val` on the coarse model: its report ("" when it failed)
+  std::string validate(const std::string& args) const {
+    const CommandResult r = blunt("validate " + args + " --resolution coarse -q -t 2 -o val");
+    EXPECT_EQ(r.rc, 0) << r.output;
+    return r.rc == 0 ? read_file(dir_.path() / "val" / "report.md") : std::string();
+  }
   blunt::test::TempDir tmp_{"blunt_cli_thorax"};
   const blunt::test::TempDir& dir_ = tmp_;
 };
@@ -71,10 +77,7 @@ TEST_F(CliThorax, RenderAndAnthropometry) {
 }
 
 TEST_F(CliThorax, ValidateWritesAReport) {
-  const CommandResult r = blunt("validate --cases a,c --resolution coarse --end-time '0.05 ms' -q -t 2 "
-                         "-o val");
-  ASSERT_EQ(r.rc, 0) << r.output;
-  const std::string report = read_file(dir_.path() / "val" / "report.md");
+  const std::string report = validate("--cases a,c --end-time '0.05 ms'");
   EXPECT_NE(report.find("## Case A"), std::string::npos) << report;
   EXPECT_NE(report.find("## Case C"), std::string::npos) << report;
   EXPECT_NE(report.find("Corridor data not supplied"), std::string::npos);
@@ -107,10 +110,7 @@ TEST_F(CliThorax, ValidateBothVariants) {
             std::string::npos)
       << bad.output;
   EXPECT_FALSE(fs::exists(dir_.path() / "badval" / "report.md"));
-  const CommandResult r = blunt("validate --variant both --cases c --resolution coarse "
-                                "--end-time '0.01 ms' -q -t 2 -o val");
-  ASSERT_EQ(r.rc, 0) << r.output;
-  const std::string report = read_file(dir_.path() / "val" / "report.md");
+  const std::string report = validate("--variant both --cases c --end-time '0.01 ms'");
   EXPECT_NE(report.find("## Case C (surhubyx thorax)"), std::string::npos) << report;
   EXPECT_NE(report.find("## Case C (hubyx thorax)"), std::string::npos) << report;
   EXPECT_NE(report.find("| C | hubyx |"), std::string::npos) << report;  // the cost table
