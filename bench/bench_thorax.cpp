@@ -5,8 +5,8 @@
 //   BM_ThoraxCycle/<variant>/<threads>   Solver::step() of scenes/thorax_coarse_impact.toml's
 //                              set-up at the default resolution: elements, SPH, contacts, ties,
 //                              rigid body. variant: surhubyx (about 37 000 hexahedra and 26 000
-//                              SPH particles) or hubyx (about 35 000 hexahedra, 15 000 shells and
-//                              109 000 particles)
+//                              SPH particles) or hubyx (about 36 400 hexahedra, 16 000 shells and
+//                              111 500 particles)
 //
 // Counters: ns_per_cycle (wall), pass_us/<pass> (wall microseconds per cycle, for every pass the
 // executor timed), elements, particles, ns_per_elem_cycle (the cycle over the element count) and

@@ -886,7 +886,13 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
     throw InputError("thorax: unknown variant '" + params.variant + "' (surhubyx or hubyx)");
   const bool hubyx = params.variant == "hubyx";
   Resolution res = resolution_of(params.resolution);
-  if (hubyx) res.particles = hubyx_particles(params.resolution);
+  if (hubyx) {
+    res.particles = hubyx_particles(params.resolution);
+    // ASSUMPTION: at default, rib and cartilage stations 5.4 mm apart instead of 5.8 mm, which
+    // brings the bricks to HUByx's 36 600 (Table 4) and keeps the thinner sections' cells at an
+    // aspect ratio under 2 (5.4 mm against the 3 mm of a cortical shell's edge around)
+    if (params.resolution == "default") res.rib_step = 0.0054;
+  }
   if (params.support != "free" && params.support != "spine_ends")
     throw InputError("thorax: unknown support '" + params.support + "' (free or spine_ends)");
   // Percentile length scales: ANSUR II men 2012 stature 1756 +- 69 mm (bir2004.md); the 5th and

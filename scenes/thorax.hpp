@@ -27,13 +27,14 @@
 //
 //    What the "default" hubyx model is made of (Table 4, HUByx: 77 800 shells, 36 600 bricks,
 //    109 000 particles; tests/thorax_test.cpp checks these within 5 %):
-//      bricks, 35 300: the rib and cartilage cores on the surhubyx default's stations and O-grid
-//              (12 bricks per station; 12 240 + 3 600), the sternum (648), muscle, skin and
-//              organs as in the surhubyx model (18 800 with the lower cage); no spine bricks;
-//      shells, 15 300: the cortical shells of the ribs and cartilage (8 per station: 8 160 +
-//              2 360) and of the sternum (684), and the spine tube (4 128, 48 around);
-//      particles, 112 000 (spacing 4.1 mm, against 6.8 mm for surhubyx's 26 000);
-//      nodes, 51 800.
+//      bricks, 36 400: the rib and cartilage cores on the surhubyx default's O-grid (12 bricks
+//              per station) with stations 5.4 mm apart instead of 5.8 (13 104 + 3 816), the
+//              sternum (648), muscle, skin and organs as in the surhubyx model (18 830 with the
+//              lower cage); no spine bricks;
+//      shells, 16 050: the cortical shells of the ribs and cartilage (8 per station: 8 736 +
+//              2 504) and of the sternum (684), and the spine tube (4 128, 48 around);
+//      particles, 111 500 (spacing 4.1 mm, against 6.8 mm for surhubyx's 26 000);
+//      nodes, 53 350.
 //    LIMITATION: HUByx's 77 800 shells are not reached, and could not be with this model's
 //    surfaces without leaving HUByx's brick count: shells that share the bricks' nodes number
 //    8 per 12 bricks on a rib station, and membranes on every other surface of the model

@@ -519,7 +519,7 @@ TEST(ThoraxHubyx, CoarseStructureQualityAndDeterminism) {
 }
 
 // The counts of HUByx (Chaufer et al. 2023 Table 4: 36 600 bricks, 109 000 particles) at the
-// default resolution, and the shells that this model has (scenes/thorax.hpp: about 15 300, not
+// default resolution, and the shells that this model has (scenes/thorax.hpp: about 16 050, not
 // HUByx's 77 800; the LIMITATION there).
 TEST(ThoraxHubyx, DefaultCountsMatchTheDocumentedRanges) {
   const ThoraxModel& h = model("default", 50, "hubyx");
@@ -528,7 +528,7 @@ TEST(ThoraxHubyx, DefaultCountsMatchTheDocumentedRanges) {
               h.nodes.size());
   EXPECT_NEAR(static_cast<double>(h.num_hexes()), 36600.0, 0.05 * 36600.0);
   EXPECT_NEAR(static_cast<double>(h.particles.size()), 109000.0, 0.05 * 109000.0);
-  EXPECT_NEAR(static_cast<double>(h.num_shells()), 15300.0, 0.05 * 15300.0);
+  EXPECT_NEAR(static_cast<double>(h.num_shells()), 16050.0, 0.05 * 16050.0);
   // the particles: about 4.2 times as many as the surhubyx model's, so a spacing 1.6 times finer
   EXPECT_LT(h.particle_spacing, model("default").particle_spacing / 1.5);
   expect_hubyx_structure(h, "default");
