@@ -1681,6 +1681,11 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
     const std::vector<std::string> cores = {"ribs", "cartilage", "sternum"};
     model.contacts.push_back({{"muscle"}, cores, false, false});
     model.contacts.push_back({{"muscle"}, {"spine"}, false, false});
+    // KNOWN (coarse only): the thin coarse ribs (7.6 mm, 24 mm stations) can pass between the
+    // rays that cut the organs, and 5 nodes of the left lung start inside them; their penalty
+    // springs release about 2 J in the first 20 us (accounted for: the balance error stays
+    // under 0.2 %). Moving them out (remove_penetration) was worse: rib nodes then start
+    // inside the lung, and the balance error reached -9 %. The default model has none.
     model.contacts.push_back({{"ribs", "cartilage", "sternum", "muscle"}, organs_all, false});
     model.contacts.push_back({{"spine"}, organs_all, false});
   }

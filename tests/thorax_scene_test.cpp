@@ -178,8 +178,8 @@ TEST(ThoraxScene, HubyxVariantBuildsShellParts) {
   // no node starts inside a face (the shell spine has contacts of its own, so its half
   // thickness is not given to the bricks' nodes); the particles' contact moves its own out.
   // KNOWN: at this coarse resolution 5 nodes of the left lung start in the thin (7.6 mm) coarse
-  // ribs, between the rays that cut the organ (the default model has none: blunt check
-  // scenes/bir_case_a_hubyx.toml)
+  // ribs, between the rays that cut the organ (scenes/thorax.cpp; the default model has none:
+  // blunt check scenes/bir_case_a_hubyx.toml)
   BuiltScene sm = build_scene(spec);
   for (std::size_t c = 0; c < sm.model.surface_contacts.size(); ++c) {
     const SurfaceContact& sc = sm.model.surface_contacts[c];
