@@ -5,6 +5,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "test_util.hpp"
@@ -21,6 +22,12 @@ class CliThorax : public ::testing::Test {
  protected:
   CommandResult blunt(const std::string& args) const {
     return blunt::test::run_in(dir_.path(), BLUNT_EXE, args);
+  }
+  // `blunt validate ARGS -q -t 2 -o val` on the coarse model: its report ("" when it failed)
+  std::string validate(const std::string& args) const {
+    const CommandResult r = blunt("validate " + args + " --resolution coarse -q -t 2 -o val");
+    EXPECT_EQ(r.rc, 0) << r.output;
+    return r.rc == 0 ? read_file(dir_.path() / "val" / "report.md") : std::string();
   }
   blunt::test::TempDir tmp_{"blunt_cli_thorax"};
   const blunt::test::TempDir& dir_ = tmp_;
@@ -70,16 +77,45 @@ TEST_F(CliThorax, RenderAndAnthropometry) {
 }
 
 TEST_F(CliThorax, ValidateWritesAReport) {
-  const CommandResult r = blunt("validate --cases a,c --resolution coarse --end-time '0.05 ms' -q -t 2 "
-                         "-o val");
-  ASSERT_EQ(r.rc, 0) << r.output;
-  const std::string report = read_file(dir_.path() / "val" / "report.md");
+  const std::string report = validate("--cases a,c --end-time '0.05 ms'");
   EXPECT_NE(report.find("## Case A"), std::string::npos) << report;
   EXPECT_NE(report.find("## Case C"), std::string::npos) << report;
   EXPECT_NE(report.find("Corridor data not supplied"), std::string::npos);
   EXPECT_TRUE(fs::exists(dir_.path() / "val" / "case_a" / "measurements.csv"));
   EXPECT_TRUE(fs::exists(dir_.path() / "val" / "case_c" / "measurements.csv"));
   EXPECT_EQ(blunt("validate --cases d").rc, 2);
+}
+
+// The hubyx variant's shell parts have no hex groups (the mass sum once indexed them).
+TEST_F(CliThorax, AnthropometryOfTheHubyxVariant) {
+  std::string scene = read_file(kScene);
+  scene.replace(scene.find("[thorax]\n"), 9, "[thorax]\nvariant = \"hubyx\"\n");
+  const fs::path path = dir_.path() / "hubyx_coarse.toml";
+  {
+    std::ofstream out(path);
+    out << scene;
+  }
+  const CommandResult r = blunt("anthropometry '" + path.string() + "'");
+  EXPECT_NE(r.output.find("variant hubyx"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("rib-cage height 242.0 mm"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("total mass"), std::string::npos) << r.output;
+}
+
+// --variant (issue 9 Sec. 2): both variants of a case, each named in the report; an unknown
+// variant is a clear error before anything runs.
+TEST_F(CliThorax, ValidateBothVariants) {
+  const CommandResult bad = blunt("validate --variant bogus -q -o badval");
+  EXPECT_EQ(bad.rc, 2) << bad.output;
+  EXPECT_NE(bad.output.find("unknown variant 'bogus' (surhubyx, hubyx or both)"),
+            std::string::npos)
+      << bad.output;
+  EXPECT_FALSE(fs::exists(dir_.path() / "badval" / "report.md"));
+  const std::string report = validate("--variant both --cases c --end-time '0.01 ms'");
+  EXPECT_NE(report.find("## Case C (surhubyx thorax)"), std::string::npos) << report;
+  EXPECT_NE(report.find("## Case C (hubyx thorax)"), std::string::npos) << report;
+  EXPECT_NE(report.find("| C | hubyx |"), std::string::npos) << report;  // the cost table
+  EXPECT_TRUE(fs::exists(dir_.path() / "val" / "case_c" / "measurements.csv"));
+  EXPECT_TRUE(fs::exists(dir_.path() / "val" / "case_c_hubyx" / "measurements.csv"));
 }
 
 }  // namespace

@@ -85,17 +85,20 @@ TEST(ThoraxScene, AnthropometryWithinHumanRanges) {
                         << "]";
 }
 
+// The error of a coarse thorax scene with `extra` keys in [thorax], or "no error".
+std::string thorax_error(const std::string& extra) {
+  try {
+    read_scene_string("[thorax]\nresolution = \"coarse\"\n" + extra +
+                          "\n[run]\nend_time = \"1 ms\"\n",
+                      "bad.toml");
+  } catch (const InputError& e) {
+    return std::string(e.what());
+  }
+  return std::string("no error");
+}
+
 TEST(ThoraxScene, BadInputNamesTheKey) {
-  auto error_of = [](const std::string& extra) {
-    try {
-      read_scene_string("[thorax]\nresolution = \"coarse\"\n" + extra +
-                            "\n[run]\nend_time = \"1 ms\"\n",
-                        "bad.toml");
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
+  const auto error_of = thorax_error;
   EXPECT_NE(error_of("colour = 3").find("colour"), std::string::npos);
   EXPECT_NE(error_of("percentile = 42").find("bad.toml"), std::string::npos);
   EXPECT_NE(error_of("rib_diameter = \"-3 mm\"").find("rib_diameter"), std::string::npos);
@@ -139,6 +142,84 @@ TEST(ThoraxScene, CoarseModelTakesCaseAImpactFor1ms) {
   EXPECT_GT(imp.v[1], -20.0);  // slowed by the chest
   EXPECT_LT(imp.v[1], 0.0);    // still moving in after 1 ms
   EXPECT_GT(r.histories.num_rows(), 50u);
+}
+
+// ---- the hubyx variant (issue 9 Sec. 2)
+
+// The coarse hubyx thorax in a scene: shell parts for the cortices (sharing their cores' nodes:
+// no new node) and the spine, with their thicknesses; the cortical shells' nodes are the cores'.
+TEST(ThoraxScene, HubyxVariantBuildsShellParts) {
+  const SceneSpec spec = read_scene_file(kScene, {{"thorax.variant", "\"hubyx\""}});
+  ASSERT_TRUE(spec.thorax);
+  const ThoraxModel& t = *spec.thorax;
+  const BuiltScene s = build_scene(spec);
+  const Model& m = s.model;
+  std::size_t hexes = 0, shells = 0;
+  for (const ThoraxPart& tp : t.parts) {
+    const int p = part_of(m, tp.name);
+    ASSERT_GE(p, 0) << tp.name;
+    const Part& mp = m.registry.parts[static_cast<std::size_t>(p)];
+    EXPECT_EQ(mp.num_elem, tp.hexes.size() + tp.quads.size()) << tp.name;
+    EXPECT_EQ(mp.material, tp.material);
+    if (!tp.quads.empty()) {
+      EXPECT_FALSE(mp.shell_groups.empty()) << tp.name;
+      EXPECT_DOUBLE_EQ(mp.thickness, tp.thickness) << tp.name;
+    }
+    hexes += tp.hexes.size();
+    shells += tp.quads.size();
+  }
+  EXPECT_GT(shells, 0u);
+  EXPECT_EQ(m.num_shells(), shells);
+  EXPECT_EQ(m.num_elements(), hexes + shells);
+  EXPECT_EQ(m.nodes.size(), t.nodes.size());  // every generated node, none added
+  EXPECT_EQ(m.particles.size(), t.particles.size());
+  ASSERT_FALSE(m.contacts.empty());
+  EXPECT_EQ(contact_penetrations(m, 0).count, 0);  // the impactor on the skin
+  // no node starts inside a face (the shell spine has contacts of its own, so its half
+  // thickness is not given to the bricks' nodes); the particles' contact moves its own out.
+  // KNOWN: at this coarse resolution 5 nodes of the left lung start in the thin (7.6 mm) coarse
+  // ribs, between the rays that cut the organ (scenes/thorax.cpp; the default model has none:
+  // blunt check scenes/bir_case_a_hubyx.toml)
+  BuiltScene sm = build_scene(spec);
+  for (std::size_t c = 0; c < sm.model.surface_contacts.size(); ++c) {
+    const SurfaceContact& sc = sm.model.surface_contacts[c];
+    if (sc.particle_slaves) continue;
+    const PenetrationReport pr = surface_contact_penetrations(sm.model, c);
+    const bool organs_on_cores = sc.name.rfind("ribs+cartilage+sternum+muscle", 0) == 0;
+    EXPECT_LE(pr.count, organs_on_cores ? 5 : 0)
+        << "contact " << c << " (" << sc.name << "): deepest " << pr.depth << " m at node " << pr.node;
+  }
+}
+
+TEST(ThoraxScene, HubyxVariantBadInput) {
+  const std::string hubyx = "variant = \"hubyx\"\n";
+  EXPECT_NE(thorax_error(hubyx + "rib_diameter = \"10 mm\"").find("rib_diameter"),
+            std::string::npos);
+  EXPECT_NE(thorax_error(hubyx + "spine_shell_thickness = \"-1 mm\"").find("spine_shell_thickness"),
+            std::string::npos);
+  // the surhubyx variant has no shell spine
+  EXPECT_NE(thorax_error("spine_shell_thickness = \"2 mm\"").find("hubyx variant only"),
+            std::string::npos);
+  EXPECT_NE(thorax_error("variant = \"walt\"").find("surhubyx or hubyx"), std::string::npos);
+}
+
+// The coarse hubyx thorax under the case-A projectile runs a few hundred cycles (0.1 ms, about 230) stably:
+// no inverted element, energy balance within 1 %, the projectile slowed by the chest.
+TEST(ThoraxScene, CoarseHubyxTakesCaseAImpactStably) {
+  const SceneSpec spec = read_scene_file(
+      kScene, {{"thorax.variant", "\"hubyx\""}, {"run.end_time", "\"0.1 ms\""}});
+  BuiltScene s = build_scene(spec);
+  RunConfig cfg;
+  cfg.threads = 2;
+  const RunResult r = run_model(s, cfg);
+  ASSERT_FALSE(r.failed) << r.failure;
+  std::printf("  coarse hubyx: %lld cycles, energy error %+.4f %%\n",
+              static_cast<long long>(r.cycles), 100.0 * r.final_energy.relative_error);
+  EXPECT_GE(r.cycles, 200);
+  EXPECT_LT(std::abs(r.final_energy.relative_error), 0.01);
+  const RigidBody& imp = s.model.rigid_bodies[0];
+  EXPECT_GT(imp.v[1], -20.0);
+  EXPECT_LT(imp.v[1], 0.0);
 }
 
 }  // namespace
