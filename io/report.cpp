@@ -1,6 +1,7 @@
 // io/report.cpp -- the validation report: see io/report.hpp.
 #include "io/report.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -41,7 +42,77 @@ std::string duration(double s) {
   return fmt::format("{:.1f} s", s);
 }
 
+// Whether a run covered its case's whole simulated time and completed.
+bool whole_case(const CaseRun& r) {
+  const double full = paper_end_time(r.name);
+  return full > 0.0 && std::abs(r.end_time - full) <= 0.01 * full && !r.failed;
+}
+
 }  // namespace
+
+std::string cost_study_markdown(const std::vector<CaseRun>& runs) {
+  struct Pair {
+    const CaseRun *h = nullptr, *s = nullptr;
+  };
+  std::vector<std::pair<std::string, Pair>> cases;  // in the order of the runs
+  for (const CaseRun& r : runs) {
+    if (!whole_case(r) || (r.variant != "hubyx" && r.variant != "surhubyx")) continue;
+    auto it = std::find_if(cases.begin(), cases.end(), [&](const auto& c) { return c.first == r.name; });
+    if (it == cases.end()) it = cases.insert(cases.end(), {r.name, Pair{}});
+    (r.variant == "hubyx" ? it->second.h : it->second.s) = &r;
+  }
+  cases.erase(std::remove_if(cases.begin(), cases.end(),
+                             [](const auto& c) { return !c.second.h || !c.second.s; }),
+              cases.end());
+  if (cases.empty()) return {};
+  const CaseRun &h0 = *cases.front().second.h, &s0 = *cases.front().second.s;
+  std::string s = "\n## Cost study: HUByx-like against SurHUByx-like (the paper's Table 4)\n\n";
+  s += "| | HUByx-like (blunt) | SurHUByx-like (blunt) | HUByx (paper) | SurHUByx FEM (paper) |\n"
+       "|---|---:|---:|---:|---:|\n";
+  s += fmt::format("| shell elements | {} | {} | 77 800 | 0 |\n", h0.shells, s0.shells);
+  s += fmt::format("| brick elements | {} | {} | 36 600 | 37 000 |\n", h0.elements - h0.shells,
+                   s0.elements - s0.shells);
+  s += fmt::format("| SPH particles | {} | {} | 109 000 | 26 265 |\n", h0.particles, s0.particles);
+  for (const auto& [name, p] : cases)
+    s += fmt::format("| time, case {} ({:.0f} ms simulated) | {} | {} | {} | {} |\n", name,
+                     1e3 * paper_end_time(name), duration(p.h->wall), duration(p.s->wall),
+                     duration(paper_cpu_seconds(name, "hubyx")),
+                     duration(paper_cpu_seconds(name, "surhubyx")));
+  s += "\n| case | cost ratio HUByx / SurHUByx (blunt) | (paper) | saving (blunt) | (paper) | "
+       "cycles | dt [us] | ms per cycle |\n|---|---:|---:|---:|---:|---:|---:|---:|\n";
+  for (const auto& [name, p] : cases) {
+    const double rb = p.h->wall / p.s->wall;
+    const double rp = paper_cpu_seconds(name, "hubyx") / paper_cpu_seconds(name, "surhubyx");
+    auto per_cycle = [](const CaseRun& r) {
+      return r.cycles > 0 ? 1e3 * r.wall / static_cast<double>(r.cycles) : 0.0;
+    };
+    s += fmt::format("| {} | {:.2f} | {:.2f} | {:.0f} % | {:.0f} % | {} / {} | {:.3f} / {:.3f} | "
+                     "{:.1f} / {:.1f} |\n",
+                     name, rb, rp, 100.0 * (1.0 - 1.0 / rb), 100.0 * (1.0 - 1.0 / rp),
+                     p.h->cycles, p.s->cycles, 1e6 * p.h->dt_first, 1e6 * p.s->dt_first,
+                     per_cycle(*p.h), per_cycle(*p.s));
+  }
+  s += "\nCycles, time step and ms per cycle: HUByx-like / SurHUByx-like. blunt's times are wall "
+       "times on the run's threads, the paper's Radioss CPU times (machine and cores not "
+       "stated); the ratios compare like with like within each. The target of issue 9 is a "
+       "ratio of at least 2.5 on every case (a saving above 60 %).\n";
+  s += "\nThe twins' responses (the paper calls them twins with different dynamic responses):\n\n"
+       "| case | peak force [kN] HUByx-like / SurHUByx-like | difference | peak deflection [mm] | "
+       "difference | VCmax [m/s] | difference |\n|---|---:|---:|---:|---:|---:|---:|\n";
+  for (const auto& [name, p] : cases) {
+    auto diff = [](double a, double b) {
+      return b != 0.0 ? fmt::format("{:+.0f} %", 100.0 * (a / b - 1.0)) : std::string("-");
+    };
+    const CaseMeasurements &mh = p.h->m, &ms = p.s->m;
+    s += fmt::format("| {} | {:.2f} / {:.2f} | {} | {:.1f} / {:.1f} | {} | {:.3f} / {:.3f} | {} |\n",
+                     name, 1e-3 * mh.force_peak.value, 1e-3 * ms.force_peak.value,
+                     diff(mh.force_peak.value, ms.force_peak.value),
+                     1e3 * mh.deflection_peak.value, 1e3 * ms.deflection_peak.value,
+                     diff(mh.deflection_peak.value, ms.deflection_peak.value), mh.vc.vc_max,
+                     ms.vc.vc_max, diff(mh.vc.vc_max, ms.vc.vc_max));
+  }
+  return s;
+}
 
 std::string validation_report(const std::vector<CaseRun>& runs, const ReportInfo& info) {
   std::string s = "# " + info.title + "\n\n";
@@ -81,8 +152,7 @@ std::string validation_report(const std::vector<CaseRun>& runs, const ReportInfo
   bool partial = false;
   for (const CaseRun& r : runs) {
     // the paper's time is for the whole case: no ratio for a run cut short
-    const double full = paper_end_time(r.name);
-    const bool whole = full > 0.0 && std::abs(r.end_time - full) <= 0.01 * full && !r.failed;
+    const bool whole = whole_case(r);
     partial = partial || !whole;
     const double paper = whole ? paper_cpu_seconds(r.name, r.variant) : 0.0;
     const double ec = static_cast<double>(r.cycles) * static_cast<double>(r.elements);
@@ -107,6 +177,7 @@ std::string validation_report(const std::vector<CaseRun>& runs, const ReportInfo
        "37 000 bricks and 26 265 particles (SurHUByx) or 77 800 shells, 36 600 bricks and "
        "109 000 particles (HUByx); blunt's are wall times of its own procedural models on the "
        "threads given. The ratio compares orders of magnitude, not like with like.\n";
+  s += cost_study_markdown(runs);
 
   for (const CaseRun& r : runs) {
     s += fmt::format("\n## Case {} ({} thorax)\n\n", r.name, r.variant);

@@ -30,6 +30,7 @@ struct CaseRun {
   std::vector<PassStat> passes;
   EnergyBalance energy;
   std::size_t elements = 0, particles = 0, nodes = 0;
+  std::size_t shells = 0;  // of the elements
   int threads = 1;
   bool failed = false;
   std::string failure;
@@ -50,6 +51,11 @@ double paper_cpu_seconds(const std::string& case_name, const std::string& varian
 
 // The simulated time of a case in the paper (6, 10, 8 ms), s; 0 for an unknown case.
 double paper_end_time(const std::string& case_name);
+
+// The cost study of issue 9 (the paper's Table 4 on blunt's two thorax variants): for every case
+// run on both variants over its whole simulated time, the wall times and their ratio
+// hubyx / surhubyx against the paper's, and the response difference; empty without such a pair.
+std::string cost_study_markdown(const std::vector<CaseRun>& runs);
 
 std::string validation_report(const std::vector<CaseRun>& runs, const ReportInfo& info);
 

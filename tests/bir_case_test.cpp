@@ -130,6 +130,49 @@ TEST(BirCase, CsvAndReportCarryTheNumbers) {
   const std::string partial = validation_report({run}, info);
   EXPECT_EQ(partial.find("360x"), std::string::npos);
   EXPECT_NE(partial.find("has no comparison with the paper"), std::string::npos);
+  EXPECT_EQ(partial.find("Cost study"), std::string::npos);  // one variant: no study
+}
+
+// The cost study pairs the two variants' whole runs of a case: sizes, times, the ratio against
+// the paper's and the response difference; a case run on one variant only has no row.
+TEST(BirCase, CostStudyPairsTheVariantsOfEachCase) {
+  const Synthetic s;
+  CaseMeasurements c = measure_case(histories(s), thorax(s), s.m, s.v0);
+  CaseRun sur;
+  sur.name = "A";
+  sur.variant = "surhubyx";
+  sur.m = c;
+  sur.wall = 100.0;
+  sur.end_time = 6e-3;
+  sur.cycles = 1000;
+  sur.elements = 37000;
+  sur.particles = 26000;
+  sur.dt_first = 0.8e-6;
+  CaseRun hub = sur;
+  hub.variant = "hubyx";
+  hub.wall = 400.0;
+  hub.cycles = 2000;
+  hub.elements = 36000 + 16000;
+  hub.shells = 16000;
+  hub.particles = 110000;
+  hub.dt_first = 0.4e-6;
+  hub.m.force_peak.value = 1.1 * c.force_peak.value;
+  CaseRun only_b = sur;
+  only_b.name = "B";
+  only_b.end_time = 10e-3;
+  EXPECT_TRUE(cost_study_markdown({sur, only_b}).empty());
+  const std::string md = cost_study_markdown({sur, hub, only_b});
+  EXPECT_NE(md.find("| shell elements | 16000 | 0 | 77 800 | 0 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| brick elements | 36000 | 37000 | 36 600 | 37 000 |"), std::string::npos);
+  EXPECT_NE(md.find("| SPH particles | 110000 | 26000 | 109 000 | 26 265 |"), std::string::npos);
+  EXPECT_NE(md.find("| time, case A (6 ms simulated) | 6 min 40 s | 1 min 40 s | 13 h 00 min | "
+                    "10 h 00 min |"),
+            std::string::npos) << md;
+  // 400 s / 100 s = 4.00 (75 % saved) against the paper's 13 h / 10 h = 1.30 (23 %)
+  EXPECT_NE(md.find("| A | 4.00 | 1.30 | 75 % | 23 % | 2000 / 1000 | 0.400 / 0.800 | 200.0 / 100.0 |"),
+            std::string::npos) << md;
+  EXPECT_EQ(md.find("| B |"), std::string::npos);
+  EXPECT_NE(md.find("| +10 % |"), std::string::npos) << md;  // the peak force difference
 }
 
 }  // namespace

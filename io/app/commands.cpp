@@ -225,6 +225,7 @@ struct RunRecord {
   std::optional<CaseMeasurements> measurements;
   std::vector<std::string> plots;  // file names in out
   std::size_t elements = 0, particles = 0, nodes = 0;
+  std::size_t shells = 0;  // of the elements
   double dt_first = 0.0, dt_last = 0.0;
 };
 
@@ -363,6 +364,7 @@ int execute_run(const RunArgs& a, RunRecord* record) {
     fs::rename(tmp, out);
     rec.out = out;
     rec.elements = scene.model.num_elements();
+    rec.shells = scene.model.num_shells();
     rec.particles = scene.model.particles.size();
     rec.nodes = scene.model.nodes.size();
     {
@@ -464,6 +466,7 @@ int cmd_validate(const ValidateArgs& a) {
       cr.passes = rec.result.passes;
       cr.energy = rec.result.final_energy;
       cr.elements = rec.elements;
+      cr.shells = rec.shells;
       cr.particles = rec.particles;
       cr.nodes = rec.nodes;
       cr.threads = a.threads;
