@@ -182,6 +182,57 @@ inline std::size_t compress_store(const std::int32_t* idx, const Gather&, unsign
 }
 #endif
 
+// 1/sqrt(x) and 1/x on the lanes of the pair loops. AVX-512: the hardware estimate (relative
+// error < 2^-14) and two Newton steps (then ~2^-56 plus the steps' round-off: a few ulp). why:
+// a zmm sqrt or division occupies the divider for many cycles; the perf profile put about a
+// sixth of the force pass on one sqrt and two divisions per pair.
+struct FastRecip {
+#if BLUNT_ENABLE_SIMD
+  BLUNT_FORCE_INLINE Lane operator()(const Lane& x) const {
+#if defined(__AVX512F__)
+    const __m512d d = x;
+    __m512d y = _mm512_rcp14_pd(d);
+    y = _mm512_fmadd_pd(y, _mm512_fnmadd_pd(d, y, _mm512_set1_pd(1.0)), y);
+    y = _mm512_fmadd_pd(y, _mm512_fnmadd_pd(d, y, _mm512_set1_pd(1.0)), y);
+    return Lane(y);
+#else
+    return Lane(1.0) / x;
+#endif
+  }
+#endif
+  BLUNT_FORCE_INLINE double operator()(double x) const { return 1.0 / x; }
+};
+#if BLUNT_ENABLE_SIMD
+BLUNT_FORCE_INLINE Lane fast_rsqrt(const Lane& x) {
+#if defined(__AVX512F__)
+  const __m512d d = x;
+  const __m512d hx = _mm512_mul_pd(_mm512_set1_pd(0.5), d);
+  const __m512d c15 = _mm512_set1_pd(1.5);
+  __m512d y = _mm512_rsqrt14_pd(d);
+  y = _mm512_mul_pd(y, _mm512_fnmadd_pd(_mm512_mul_pd(hx, y), y, c15));
+  y = _mm512_mul_pd(y, _mm512_fnmadd_pd(_mm512_mul_pd(hx, y), y, c15));
+  return Lane(y);
+#else
+  return Lane(1.0) / xsimd::sqrt(x);
+#endif
+}
+#endif
+BLUNT_FORCE_INLINE double fast_rsqrt(double x) { return 1.0 / std::sqrt(x); }
+// why the floor: the padding lanes (the particle itself) have r^2 = 0; 1/r stays finite (and
+// their pair terms exactly zero, x_ij = 0)
+constexpr double kR2Floor = 1e-200;
+
+// W and dW/dr / r of the pair loops (kernels/sph_kernel.hpp, the _ir forms); ih = 1/h.
+template <SphKernel K>
+BLUNT_FORCE_INLINE SphKernelValue<Lane> pair_kernel(const Lane& r2, const Lane& h, const Lane& ih) {
+  using blunt::math::max;
+  const Lane ir = fast_rsqrt(max(r2, Lane(kR2Floor)));
+  if constexpr (K == SphKernel::WendlandC2)
+    return wendland_c2_ir(r2, h, ih, ir);
+  else
+    return cubic_spline_ir(r2, h, ih, ir);
+}
+
 // Calls body(Gather, lanes, valid) for the list in groups of kW (lanes: the group's kW list
 // entries, valid: how many of them are real); the last group is padded with the particle's own
 // index, whose pair terms are exactly zero (x_ij = 0, v_ij = 0; kernels/sph_physics.hpp).
@@ -243,15 +294,7 @@ SphSystem::SphSystem(ParticleStore& ps, std::vector<SphMaterial> materials,
   if (opt_.chunk < 1) bad("chunk must be >= 1");
   if (opt_.shepard_interval < 0) bad("shepard_interval must be >= 0");
   pair_ = {opt_.alpha, opt_.beta, opt_.eta2};
-  using C = SphKernel;
-  force_bodies_ = {[this](std::size_t c) { force_chunk<C::CubicSpline, false, false>(c, cur_dt_); },
-                   [this](std::size_t c) { force_chunk<C::CubicSpline, false, true>(c, cur_dt_); },
-                   [this](std::size_t c) { force_chunk<C::CubicSpline, true, false>(c, cur_dt_); },
-                   [this](std::size_t c) { force_chunk<C::CubicSpline, true, true>(c, cur_dt_); },
-                   [this](std::size_t c) { force_chunk<C::WendlandC2, false, false>(c, cur_dt_); },
-                   [this](std::size_t c) { force_chunk<C::WendlandC2, false, true>(c, cur_dt_); },
-                   [this](std::size_t c) { force_chunk<C::WendlandC2, true, false>(c, cur_dt_); },
-                   [this](std::size_t c) { force_chunk<C::WendlandC2, true, true>(c, cur_dt_); }};
+  force_bodies_ = make_force_bodies(std::make_index_sequence<16>{});
 }
 
 void SphSystem::set_images(std::vector<SphImage> images) {
@@ -360,13 +403,13 @@ void SphSystem::initialize(Executor& ex) {
   c_.assign(n, 0.0);
   rec_a_.assign(8 * n, 0.0);
   rec_b_.assign(8 * n, 0.0);
-  rec_r_.assign(opt_.artificial_stress ? 8 * n : 0, 0.0);
+  rec_r_.assign(opt_.artificial_stress || opt_.gradient_correction ? 8 * n : 0, 0.0);
   for (auto& a : rs_prev_) a.assign(opt_.artificial_stress ? n : 0, 0.0);
   inv_wref_.assign(opt_.artificial_stress ? n : 0, 0.0);
   rho_shep_.assign(opt_.shepard_interval > 0 ? n : 0, 0.0);
   for (std::size_t k = 0; k < 6; ++k)
     corr_[k].assign(opt_.gradient_correction ? n : 0, k < 3 ? 1.0 : 0.0);
-  for (auto& a : pk2_) a.assign(opt_.gradient_correction ? n : 0, 0.0);
+  p22_.assign(opt_.gradient_correction ? n : 0, 0.0);
   chunk_.assign(num_chunks(), ChunkResult{});
   last_perm_.reserve(n);
   inv_perm_.resize(n);
@@ -425,18 +468,23 @@ void SphSystem::derived(std::size_t i) {
   const Sym6<double> sr = sigma_over_rho2(s, p.p[i], rho);
   c_[i] = sph_sound_speed(mc, rho, p.rho0[i]);
   double* rb = rec_b_.data() + 8 * i;
-  rb[0] = rho;
-  rb[1] = c_[i];
+  double* rr = rec_r_.empty() ? nullptr : rec_r_.data() + 8 * i;
   if (opt_.gradient_correction) {
     const Sym6<double> c{corr_[0][i], corr_[1][i], corr_[2][i],
                          corr_[3][i], corr_[4][i], corr_[5][i]};
     const Mat3<double> pk = sym_mul_sym(sr, c);
     for (int k = 0; k < 3; ++k) {
-      rb[2 + k] = pk.a[0][k];
-      rb[5 + k] = pk.a[1][k];
-      pk2_[static_cast<std::size_t>(k)][i] = pk.a[2][k];
+      rb[k] = pk.a[0][k];
+      rb[3 + k] = pk.a[1][k];
     }
+    rb[6] = pk.a[2][0];
+    rb[7] = pk.a[2][1];
+    p22_[i] = pk.a[2][2];
+    rr[6] = rho;
+    rr[7] = c_[i];
   } else {
+    rb[0] = rho;
+    rb[1] = c_[i];
     rb[2] = sr.xx;
     rb[3] = sr.yy;
     rb[4] = sr.zz;
@@ -448,15 +496,18 @@ void SphSystem::derived(std::size_t i) {
     const double pr = p.p[i];
     const Sym6<double> sig{s.xx - pr, s.yy - pr, s.zz - pr, s.xy, s.yz, s.zx};
     const Sym6<double> r = sph_artificial_stress(sig, rho, opt_.art_eps);
-    double* rr = rec_r_.data() + 8 * i;
     rr[0] = r.xx;
     rr[1] = r.yy;
     rr[2] = r.zz;
     rr[3] = r.xy;
     rr[4] = r.yz;
     rr[5] = r.zx;
-    rr[6] = inv_wref_[i];
-    rr[7] = 0.0;
+    if (!opt_.gradient_correction) {
+      rr[6] = inv_wref_[i];
+      rr[7] = 0.0;
+    }
+  } else if (rr) {
+    for (int k = 0; k < 6; ++k) rr[k] = 0.0;
   }
 }
 
@@ -478,13 +529,11 @@ void SphSystem::sync_image_state() {
     // the derived arrays too (copied, not recomputed: the artificial stress costs eigenvalues)
     c_[a] = c_[b];
     std::copy_n(rec_b_.data() + 8 * b, 8, rec_b_.data() + 8 * a);
-    if (opt_.artificial_stress) {
-      std::copy_n(rec_r_.data() + 8 * b, 8, rec_r_.data() + 8 * a);
-      rec_r_[8 * a + 6] = inv_wref_[a];
-    }
+    if (!rec_r_.empty()) std::copy_n(rec_r_.data() + 8 * b, 8, rec_r_.data() + 8 * a);
+    if (opt_.artificial_stress && !opt_.gradient_correction) rec_r_[8 * a + 6] = inv_wref_[a];
     if (opt_.gradient_correction) {
       for (auto& arr : corr_) arr[a] = arr[b];
-      for (auto& arr : pk2_) arr[a] = arr[b];
+      p22_[a] = p22_[b];
     }
   }
 }
@@ -761,6 +810,7 @@ void SphSystem::rate_chunk(std::size_t c, double dt, bool shepard) {
     // beyond the support: about a fifth of the pairs are outside it)
     SphRateSums<Lane> acc = sph_rate_zero<Lane>();
     const Lane bx(xi), by(yi), bz(zi), bvx(vxi), bvy(vyi), bvz(vzi), bh(ph[i]), bm(pm[i]);
+    const Lane bih(1.0 / ph[i]);
     std::int32_t* act = act_idx_.data() + ptr[i];
     std::size_t n_act = 0;
     for_each_group(
@@ -770,12 +820,13 @@ void SphSystem::rate_chunk(std::size_t c, double dt, bool shepard) {
               const Fields8 ka = fetch8(reca, g);  // x y z vx vy vz m h
               const Vec3<Lane> xij{bx - ka.f[0], by - ka.f[1], bz - ka.f[2]};
               const Lane r2 = dot(xij, xij);
-              Lane hij = bh, mj = bm;
+              Lane hij = bh, mj = bm, ihij = bih;
               if constexpr (!Uniform) {
                 hij = Lane(0.5) * (bh + ka.f[7]);
                 mj = ka.f[6];
+                ihij = FastRecip{}(hij);
               }
-              const SphKernelValue<Lane> kv = sph_kernel_fixed<K>(r2, hij);
+              const SphKernelValue<Lane> kv = pair_kernel<K>(r2, hij, ihij);
               const Vec3<Lane> vij{bvx - ka.f[3], bvy - ka.f[4], bvz - ka.f[5]};
               sph_rate_pair(acc, xij, vij, mj, kv.dw_r, corr);
               const unsigned live = lane_mask(kv.dw_r < Lane(0.0)) & ((1u << valid) - 1u);
@@ -886,7 +937,7 @@ void SphSystem::boundary_chunk(std::size_t c, double dt) {
   }
 }
 
-template <SphKernel K, bool Uniform, bool Corr>
+template <SphKernel K, bool Uniform, bool Corr, bool Art>
 void SphSystem::force_chunk(std::size_t c, double dt) {
   ParticleStore& p = ps_;
   const std::size_t b = c * opt_.chunk, e = std::min(b + opt_.chunk, p.size());
@@ -900,10 +951,9 @@ void SphSystem::force_chunk(std::size_t c, double dt) {
   const double* reca = rec_a_.data();
   const double* recb = rec_b_.data();
   const double* recr = rec_r_.data();
-  const double* pk2[3] = {nullptr, nullptr, nullptr};
-  if constexpr (Corr)
-    for (std::size_t k = 0; k < 3; ++k) pk2[k] = pk2_[k].data();
-  const bool art = opt_.artificial_stress;
+  const double* p22 = Corr ? p22_.data() : nullptr;
+  const double* iwr = inv_wref_.data();
+  constexpr bool art = Art;
   const int art_n = opt_.art_n;
   const SphPairConst pcst = pair_;
   for (std::size_t i = b; i < e; ++i) {
@@ -914,16 +964,17 @@ void SphSystem::force_chunk(std::size_t c, double dt) {
     // particle i: its records broadcast to the lanes
     const double* ra = reca + 8 * i;
     const double* rb = recb + 8 * i;
+    const double* rr_i = Corr || Art ? recr + 8 * i : nullptr;
     const Lane bx(ra[0]), by(ra[1]), bz(ra[2]), bvx(ra[3]), bvy(ra[4]), bvz(ra[5]);
-    const Lane bm(ra[6]), bh(ra[7]), brho(rb[0]), bc(rb[1]);
-    Lane bs[6];  // sr_i (Voigt), or the first two rows of P_i
-    for (int k = 0; k < 6; ++k) bs[k] = Lane(rb[2 + k]);
-    Lane bp2[3];  // the third row of P_i
-    if constexpr (Corr)
-      for (std::size_t k = 0; k < 3; ++k) bp2[k] = Lane(pk2[k][i]);
-    Lane br[7];  // R_i and 1 / W(dp, h_i)
-    if (art)
-      for (int k = 0; k < 7; ++k) br[k] = Lane(recr[8 * i + static_cast<std::size_t>(k)]);
+    const Lane bm(ra[6]), bh(ra[7]), bih(1.0 / ra[7]);
+    const Lane brho(Corr ? rr_i[6] : rb[0]), bc(Corr ? rr_i[7] : rb[1]);
+    Lane bs[8];  // sr_i (Voigt), or the first 8 entries of P_i (row-major)
+    for (int k = 0; k < 8; ++k) bs[k] = Lane(Corr ? rb[k] : (k < 6 ? rb[2 + k] : 0.0));
+    const Lane bp22(Corr ? p22[i] : 0.0);
+    Lane br[6];  // R_i
+    if constexpr (Art)
+      for (int k = 0; k < 6; ++k) br[k] = Lane(rr_i[k]);
+    const Lane biw(Art ? iwr[i] : 0.0);  // 1 / W(dp, h_i)
     SphForceSums<Lane> acc = sph_force_zero<Lane>();
     SphRateSums<Lane> fr = sph_rate_zero<Lane>();  // F_i = sum m_j f^n v_ji (x) grad_i W_ij
     // the pairs inside the support found by the rate pass, or the full list (fixed particles
@@ -935,49 +986,56 @@ void SphSystem::force_chunk(std::size_t c, double dt) {
         list, count, static_cast<std::int32_t>(i),
         [&](const Gather& g, const std::int32_t*, std::size_t) __attribute__((always_inline)) {
           const Fields8 ka = fetch8(reca, g);  // x y z vx vy vz m h of the neighbours
-          const Fields8 st = fetch8(recb, g);  // rho c sr (or P rows 1-2)
+          const Fields8 st = fetch8(recb, g);  // rho c sr, or P (8 of 9)
           const Vec3<Lane> xij{bx - ka.f[0], by - ka.f[1], bz - ka.f[2]};
           const Lane r2 = dot(xij, xij);
-          Lane hij = bh, mj = bm;
+          Lane hij = bh, mj = bm, ihij = bih;
           if constexpr (!Uniform) {
             hij = Lane(0.5) * (bh + ka.f[7]);
             mj = ka.f[6];
+            ihij = FastRecip{}(hij);
           }
-          const SphKernelValue<Lane> kv = sph_kernel_fixed<K>(r2, hij);
+          const SphKernelValue<Lane> kv = pair_kernel<K>(r2, hij, ihij);
           const Vec3<Lane> vij{bvx - ka.f[3], bvy - ka.f[4], bvz - ka.f[5]};
           Vec3<Lane> sx;  // (sr_i + sr_j) x_ij, or (P_i + P_j) x_ij
+          Lane c_bar, rho_bar;
+          Fields8 rr;  // R_j, and rho_j c_j with the correction
+          if constexpr (Corr || Art) rr = fetch8(recr, g);
           if constexpr (Corr) {
             Mat3<Lane> psum;
             for (int k = 0; k < 3; ++k) {
-              psum.a[0][k] = bs[k] + st.f[2 + k];
-              psum.a[1][k] = bs[3 + k] + st.f[5 + k];
-              psum.a[2][k] = bp2[k] + g(pk2[k]);
+              psum.a[0][k] = bs[k] + st.f[k];
+              psum.a[1][k] = bs[3 + k] + st.f[3 + k];
             }
+            psum.a[2][0] = bs[6] + st.f[6];
+            psum.a[2][1] = bs[7] + st.f[7];
+            psum.a[2][2] = bp22 + g(p22);
             sx = mul(psum, xij);
+            c_bar = Lane(0.5) * (bc + rr.f[7]);
+            rho_bar = Lane(0.5) * (brho + rr.f[6]);
           } else {
             const Sym6<Lane> sr_sum{bs[0] + st.f[2], bs[1] + st.f[3], bs[2] + st.f[4],
                                     bs[3] + st.f[5], bs[4] + st.f[6], bs[5] + st.f[7]};
             sx = mul(sr_sum, xij);
+            c_bar = Lane(0.5) * (bc + st.f[1]);
+            rho_bar = Lane(0.5) * (brho + st.f[0]);
           }
-          const Lane c_bar = Lane(0.5) * (bc + st.f[1]);
-          const Lane rho_bar = Lane(0.5) * (brho + st.f[0]);
           Sym6<Lane> r_sum{Lane(0.0), Lane(0.0), Lane(0.0), Lane(0.0), Lane(0.0), Lane(0.0)};
           Lane fn(0.0);
-          if (art) {
-            const Fields8 rr = fetch8(recr, g);
+          if constexpr (Art) {
             r_sum = {br[0] + rr.f[0], br[1] + rr.f[1], br[2] + rr.f[2],
                      br[3] + rr.f[3], br[4] + rr.f[4], br[5] + rr.f[5]};
-            Lane iw = br[6];  // 1 / W(dp, h): uniform h, m and rho0 give one value
-            if constexpr (!Uniform) iw = Lane(0.5) * (br[6] + rr.f[6]);
+            Lane iw = biw;  // 1 / W(dp, h): uniform h, m and rho0 give one value
+            if constexpr (!Uniform) iw = Lane(0.5) * (biw + (Corr ? g(iwr) : rr.f[6]));
             fn = sph_tensile_factor(kv.w, iw, art_n);
             sph_rate_pair(fr, xij, vij, mj * fn, kv.dw_r, false);
           }
           sph_force_pair(acc, xij, r2, vij, hij, kv.dw_r, mj, sx, c_bar, rho_bar, pcst, art, r_sum,
-                         fn);
+                         fn, FastRecip{});
         });
     const double ax = hsum(acc.acc.x), ay = hsum(acc.acc.y), az = hsum(acc.acc.z);
     double heat = -0.5 * hsum(acc.heat);
-    if (art) {  // (R_{n-1} + R_n)/2 : F_i, and R_n kept for the next cycle
+    if constexpr (Art) {  // (R_{n-1} + R_n)/2 : F_i, and R_n kept for the next cycle
       Mat3<double> f;
       for (int a = 0; a < 3; ++a)
         for (int k = 0; k < 3; ++k) f.a[a][k] = hsum(fr.n.a[a][k]);
@@ -1089,8 +1147,9 @@ void SphSystem::compute_forces(Executor& ex, double dt_prev, std::int64_t cycle,
   }
 
   // (the bodies are built once per system and capture only `this`: no allocation per cycle)
-  const std::size_t which =
-      (wendland ? 4u : 0u) + (uniform_ ? 2u : 0u) + (opt_.gradient_correction ? 1u : 0u);
+  const std::size_t which = (wendland ? 8u : 0u) + (uniform_ ? 4u : 0u) +
+                            (opt_.gradient_correction ? 2u : 0u) +
+                            (opt_.artificial_stress ? 1u : 0u);
   ex.run(ex.pass_id("sph.force"), nc, force_bodies_[which]);
   dt_stable_ = std::numeric_limits<double>::infinity();
   dt_particle_ = -1;
