@@ -121,13 +121,18 @@ inline double hmax(const Lane& b) {
 struct Fields8 {
   Lane f[8];
 };
+// record j of rec (8 doubles each); why the unsigned 64-bit offset: one zero-extending load and
+// a shift per index (a 32-bit 8 j, sign-extended and shifted again, took 4 instructions)
+BLUNT_FORCE_INLINE const double* rec_at(const double* rec, std::int32_t j) {
+  return rec + (static_cast<std::size_t>(static_cast<std::uint32_t>(j)) << 3);
+}
 BLUNT_FORCE_INLINE Fields8 fetch8(const double* rec, const Gather& g) {
   Fields8 out;
 #if defined(__AVX512F__)
-  const __m512d r0 = _mm512_load_pd(rec + 8 * g.idx[0]), r1 = _mm512_load_pd(rec + 8 * g.idx[1]);
-  const __m512d r2 = _mm512_load_pd(rec + 8 * g.idx[2]), r3 = _mm512_load_pd(rec + 8 * g.idx[3]);
-  const __m512d r4 = _mm512_load_pd(rec + 8 * g.idx[4]), r5 = _mm512_load_pd(rec + 8 * g.idx[5]);
-  const __m512d r6 = _mm512_load_pd(rec + 8 * g.idx[6]), r7 = _mm512_load_pd(rec + 8 * g.idx[7]);
+  const __m512d r0 = _mm512_load_pd(rec_at(rec, g.idx[0])), r1 = _mm512_load_pd(rec_at(rec, g.idx[1]));
+  const __m512d r2 = _mm512_load_pd(rec_at(rec, g.idx[2])), r3 = _mm512_load_pd(rec_at(rec, g.idx[3]));
+  const __m512d r4 = _mm512_load_pd(rec_at(rec, g.idx[4])), r5 = _mm512_load_pd(rec_at(rec, g.idx[5]));
+  const __m512d r6 = _mm512_load_pd(rec_at(rec, g.idx[6])), r7 = _mm512_load_pd(rec_at(rec, g.idx[7]));
   // pairs of records: t0 = (r0[0] r1[0] | r0[2] r1[2] | r0[4] r1[4] | r0[6] r1[6]), t1 the odd
   // fields
   const __m512d t0 = _mm512_unpacklo_pd(r0, r1), t1 = _mm512_unpackhi_pd(r0, r1);
@@ -182,57 +187,6 @@ inline std::size_t compress_store(const std::int32_t* idx, const Gather&, unsign
 }
 #endif
 
-// 1/sqrt(x) and 1/x on the lanes of the pair loops. AVX-512: the hardware estimate (relative
-// error < 2^-14) and two Newton steps (then ~2^-56 plus the steps' round-off: a few ulp). why:
-// a zmm sqrt or division occupies the divider for many cycles; the perf profile put about a
-// sixth of the force pass on one sqrt and two divisions per pair.
-struct FastRecip {
-#if BLUNT_ENABLE_SIMD
-  BLUNT_FORCE_INLINE Lane operator()(const Lane& x) const {
-#if defined(__AVX512F__)
-    const __m512d d = x;
-    __m512d y = _mm512_rcp14_pd(d);
-    y = _mm512_fmadd_pd(y, _mm512_fnmadd_pd(d, y, _mm512_set1_pd(1.0)), y);
-    y = _mm512_fmadd_pd(y, _mm512_fnmadd_pd(d, y, _mm512_set1_pd(1.0)), y);
-    return Lane(y);
-#else
-    return Lane(1.0) / x;
-#endif
-  }
-#endif
-  BLUNT_FORCE_INLINE double operator()(double x) const { return 1.0 / x; }
-};
-#if BLUNT_ENABLE_SIMD
-BLUNT_FORCE_INLINE Lane fast_rsqrt(const Lane& x) {
-#if defined(__AVX512F__)
-  const __m512d d = x;
-  const __m512d hx = _mm512_mul_pd(_mm512_set1_pd(0.5), d);
-  const __m512d c15 = _mm512_set1_pd(1.5);
-  __m512d y = _mm512_rsqrt14_pd(d);
-  y = _mm512_mul_pd(y, _mm512_fnmadd_pd(_mm512_mul_pd(hx, y), y, c15));
-  y = _mm512_mul_pd(y, _mm512_fnmadd_pd(_mm512_mul_pd(hx, y), y, c15));
-  return Lane(y);
-#else
-  return Lane(1.0) / xsimd::sqrt(x);
-#endif
-}
-#endif
-BLUNT_FORCE_INLINE double fast_rsqrt(double x) { return 1.0 / std::sqrt(x); }
-// why the floor: the padding lanes (the particle itself) have r^2 = 0; 1/r stays finite (and
-// their pair terms exactly zero, x_ij = 0)
-constexpr double kR2Floor = 1e-200;
-
-// W and dW/dr / r of the pair loops (kernels/sph_kernel.hpp, the _ir forms); ih = 1/h.
-template <SphKernel K>
-BLUNT_FORCE_INLINE SphKernelValue<Lane> pair_kernel(const Lane& r2, const Lane& h, const Lane& ih) {
-  using blunt::math::max;
-  const Lane ir = fast_rsqrt(max(r2, Lane(kR2Floor)));
-  if constexpr (K == SphKernel::WendlandC2)
-    return wendland_c2_ir(r2, h, ih, ir);
-  else
-    return cubic_spline_ir(r2, h, ih, ir);
-}
-
 // Calls body(Gather, lanes, valid) for the list in groups of kW (lanes: the group's kW list
 // entries, valid: how many of them are real); the last group is padded with the particle's own
 // index, whose pair terms are exactly zero (x_ij = 0, v_ij = 0; kernels/sph_physics.hpp).
@@ -243,7 +197,15 @@ BLUNT_FORCE_INLINE void for_each_group(const std::int32_t* list, std::size_t cou
   for (; k + kW <= count; k += kW) body(Gather(list + k), list + k, kW);
   if (k < count) {
     alignas(64) std::int32_t pad[kW];
+#if BLUNT_ENABLE_SIMD && defined(__AVX512F__) && defined(__AVX512VL__)
+    // why a masked load: the per-lane conditional copy was a branch per lane and 8 narrow
+    // stores read back by one wide load (no store forwarding)
+    const auto m = static_cast<__mmask8>((1u << (count - k)) - 1u);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(pad),
+                       _mm256_mask_loadu_epi32(_mm256_set1_epi32(self), m, list + k));
+#else
     for (std::size_t l = 0; l < kW; ++l) pad[l] = k + l < count ? list[k + l] : self;
+#endif
     body(Gather(pad), static_cast<const std::int32_t*>(pad), count - k);
   }
 }
@@ -810,7 +772,6 @@ void SphSystem::rate_chunk(std::size_t c, double dt, bool shepard) {
     // beyond the support: about a fifth of the pairs are outside it)
     SphRateSums<Lane> acc = sph_rate_zero<Lane>();
     const Lane bx(xi), by(yi), bz(zi), bvx(vxi), bvy(vyi), bvz(vzi), bh(ph[i]), bm(pm[i]);
-    const Lane bih(1.0 / ph[i]);
     std::int32_t* act = act_idx_.data() + ptr[i];
     std::size_t n_act = 0;
     for_each_group(
@@ -820,13 +781,12 @@ void SphSystem::rate_chunk(std::size_t c, double dt, bool shepard) {
               const Fields8 ka = fetch8(reca, g);  // x y z vx vy vz m h
               const Vec3<Lane> xij{bx - ka.f[0], by - ka.f[1], bz - ka.f[2]};
               const Lane r2 = dot(xij, xij);
-              Lane hij = bh, mj = bm, ihij = bih;
+              Lane hij = bh, mj = bm;
               if constexpr (!Uniform) {
                 hij = Lane(0.5) * (bh + ka.f[7]);
                 mj = ka.f[6];
-                ihij = FastRecip{}(hij);
-              }
-              const SphKernelValue<Lane> kv = pair_kernel<K>(r2, hij, ihij);
+                  }
+              const SphKernelValue<Lane> kv = sph_kernel_fixed<K>(r2, hij);
               const Vec3<Lane> vij{bvx - ka.f[3], bvy - ka.f[4], bvz - ka.f[5]};
               sph_rate_pair(acc, xij, vij, mj, kv.dw_r, corr);
               const unsigned live = lane_mask(kv.dw_r < Lane(0.0)) & ((1u << valid) - 1u);
@@ -966,7 +926,7 @@ void SphSystem::force_chunk(std::size_t c, double dt) {
     const double* rb = recb + 8 * i;
     const double* rr_i = Corr || Art ? recr + 8 * i : nullptr;
     const Lane bx(ra[0]), by(ra[1]), bz(ra[2]), bvx(ra[3]), bvy(ra[4]), bvz(ra[5]);
-    const Lane bm(ra[6]), bh(ra[7]), bih(1.0 / ra[7]);
+    const Lane bm(ra[6]), bh(ra[7]);
     const Lane brho(Corr ? rr_i[6] : rb[0]), bc(Corr ? rr_i[7] : rb[1]);
     Lane bs[8];  // sr_i (Voigt), or the first 8 entries of P_i (row-major)
     for (int k = 0; k < 8; ++k) bs[k] = Lane(Corr ? rb[k] : (k < 6 ? rb[2 + k] : 0.0));
@@ -976,7 +936,15 @@ void SphSystem::force_chunk(std::size_t c, double dt) {
       for (int k = 0; k < 6; ++k) br[k] = Lane(rr_i[k]);
     const Lane biw(Art ? iwr[i] : 0.0);  // 1 / W(dp, h_i)
     SphForceSums<Lane> acc = sph_force_zero<Lane>();
-    SphRateSums<Lane> fr = sph_rate_zero<Lane>();  // F_i = sum m_j f^n v_ji (x) grad_i W_ij
+    // the artificial stress power (R_{n-1} + R_n)/2 : F_i with F_i = sum_j m_j f^n v_ji (x)
+    // grad_i W_ij, summed per pair as -m_j f^n dw_r v_ij . (R_mid x_ij): one accumulator
+    // instead of the 9 of F_i (R_mid is known before the loop: R_n came from the rate pass)
+    Sym6<Lane> bq{Lane(0.0), Lane(0.0), Lane(0.0), Lane(0.0), Lane(0.0), Lane(0.0)};
+    if constexpr (Art)
+      bq = {Lane(0.5 * (rs_prev_[0][i] + rr_i[0])), Lane(0.5 * (rs_prev_[1][i] + rr_i[1])),
+            Lane(0.5 * (rs_prev_[2][i] + rr_i[2])), Lane(0.5 * (rs_prev_[3][i] + rr_i[3])),
+            Lane(0.5 * (rs_prev_[4][i] + rr_i[4])), Lane(0.5 * (rs_prev_[5][i] + rr_i[5]))};
+    Lane hart(0.0);
     // the pairs inside the support found by the rate pass, or the full list (fixed particles
     // updated by boundary_chunk())
     const bool full = act_cnt_[i] < 0;
@@ -989,13 +957,11 @@ void SphSystem::force_chunk(std::size_t c, double dt) {
           const Fields8 st = fetch8(recb, g);  // rho c sr, or P (8 of 9)
           const Vec3<Lane> xij{bx - ka.f[0], by - ka.f[1], bz - ka.f[2]};
           const Lane r2 = dot(xij, xij);
-          Lane hij = bh, mj = bm, ihij = bih;
+          Lane hij = bh, mj = bm;
           if constexpr (!Uniform) {
             hij = Lane(0.5) * (bh + ka.f[7]);
             mj = ka.f[6];
-            ihij = FastRecip{}(hij);
           }
-          const SphKernelValue<Lane> kv = pair_kernel<K>(r2, hij, ihij);
           const Vec3<Lane> vij{bvx - ka.f[3], bvy - ka.f[4], bvz - ka.f[5]};
           Vec3<Lane> sx;  // (sr_i + sr_j) x_ij, or (P_i + P_j) x_ij
           Lane c_bar, rho_bar;
@@ -1020,6 +986,7 @@ void SphSystem::force_chunk(std::size_t c, double dt) {
             c_bar = Lane(0.5) * (bc + st.f[1]);
             rho_bar = Lane(0.5) * (brho + st.f[0]);
           }
+          const SphKernelValue<Lane> kv = sph_kernel_fixed<K>(r2, hij);
           Sym6<Lane> r_sum{Lane(0.0), Lane(0.0), Lane(0.0), Lane(0.0), Lane(0.0), Lane(0.0)};
           Lane fn(0.0);
           if constexpr (Art) {
@@ -1027,23 +994,24 @@ void SphSystem::force_chunk(std::size_t c, double dt) {
                      br[3] + rr.f[3], br[4] + rr.f[4], br[5] + rr.f[5]};
             Lane iw = biw;  // 1 / W(dp, h): uniform h, m and rho0 give one value
             if constexpr (!Uniform) iw = Lane(0.5) * (biw + (Corr ? g(iwr) : rr.f[6]));
-            fn = sph_tensile_factor(kv.w, iw, art_n);
-            sph_rate_pair(fr, xij, vij, mj * fn, kv.dw_r, false);
+            if (art_n == 4) {  // why: the default; two multiplications, not a chain of three
+              const Lane f = kv.w * iw;
+              const Lane f2 = f * f;
+              fn = f2 * f2;
+            } else {
+              fn = sph_tensile_factor(kv.w, iw, art_n);
+            }
+            using blunt::math::fma;
+            hart = fma((mj * fn) * kv.dw_r, dot(vij, mul(bq, xij)), hart);
           }
           sph_force_pair(acc, xij, r2, vij, hij, kv.dw_r, mj, sx, c_bar, rho_bar, pcst, art, r_sum,
-                         fn, FastRecip{});
+                         fn);
         });
     const double ax = hsum(acc.acc.x), ay = hsum(acc.acc.y), az = hsum(acc.acc.z);
     double heat = -0.5 * hsum(acc.heat);
     if constexpr (Art) {  // (R_{n-1} + R_n)/2 : F_i, and R_n kept for the next cycle
-      Mat3<double> f;
-      for (int a = 0; a < 3; ++a)
-        for (int k = 0; k < 3; ++k) f.a[a][k] = hsum(fr.n.a[a][k]);
+      heat -= hsum(hart);
       const double* rn = recr + 8 * i;
-      const Sym6<double> r_mid{0.5 * (rs_prev_[0][i] + rn[0]), 0.5 * (rs_prev_[1][i] + rn[1]),
-                               0.5 * (rs_prev_[2][i] + rn[2]), 0.5 * (rs_prev_[3][i] + rn[3]),
-                               0.5 * (rs_prev_[4][i] + rn[4]), 0.5 * (rs_prev_[5][i] + rn[5])};
-      heat += ddot(r_mid, sym(f));
       for (std::size_t k = 0; k < 6; ++k) rs_prev_[k][i] = rn[k];
     }
     const double mu_max = hmax(acc.mu_max);

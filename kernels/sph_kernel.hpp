@@ -95,46 +95,6 @@ BLUNT_HD inline SphKernelValue<T> wendland_c2(const T& r2, const T& h) {
   return {s3 * ((a2 * a2) * fma(T(2), q, T(1))), (T(-5) * s3 * ih2) * (a2 * a)};
 }
 
-// The same two kernels from r^2, h, 1/h and ir = 1/r supplied by the caller (a pass's lanes
-// compute 1/r with a reciprocal square root estimate and Newton steps: no sqrt, no division, the
-// same values up to round-off). A lane with r = 0 must pass a finite ir > 1/h (the lists' padding
-// lanes do: r^2 is floored by the caller); q = r^2 ir / h, and 1/max(q, 1) = min(h ir, 1).
-template <class T>
-BLUNT_HD inline SphKernelValue<T> cubic_spline_ir(const T& r2, const T& h, const T& ih,
-                                                  const T& ir) {
-  using blunt::math::fma;
-  using blunt::math::max;
-  using blunt::math::min;
-  using blunt::math::select;
-  const T ih2 = ih * ih;
-  const T ih3 = ih2 * ih;
-  const T q = (r2 * ir) * ih;
-  const T q2 = r2 * ih2;
-  const auto inner = q < T(1);
-  const T a = max(T(2) - q, T(0));
-  const T w_in = fma(q2, fma(T(0.75), q, T(-1.5)), T(1));
-  const T w_out = T(0.25) * (a * a * a);
-  const T f_in = fma(T(2.25), q, T(-3));
-  const T f_out = T(-0.75) * (a * a) * min(h * ir, T(1));
-  const T s3 = T(kCubicSigma3) * ih3;
-  return {s3 * select(inner, w_in, w_out), (s3 * ih2) * select(inner, f_in, f_out)};
-}
-
-template <class T>
-BLUNT_HD inline SphKernelValue<T> wendland_c2_ir(const T& r2, const T& h, const T& ih,
-                                                 const T& ir) {
-  using blunt::math::fma;
-  using blunt::math::max;
-  (void)h;
-  const T ih2 = ih * ih;
-  const T ih3 = ih2 * ih;
-  const T q = (r2 * ir) * ih;
-  const T a = max(fma(T(-0.5), q, T(1)), T(0));
-  const T a2 = a * a;
-  const T s3 = T(kWendlandC2Sigma3) * ih3;
-  return {s3 * ((a2 * a2) * fma(T(2), q, T(1))), (T(-5) * s3 * ih2) * (a2 * a)};
-}
-
 // Runtime choice of the kernel. A pass should branch once per group (the kernel is a property
 // of the part), not per pair; this helper is for set-up code and tests.
 template <class T>

@@ -101,15 +101,6 @@ struct SphPairConst {
   double eta2 = 0.01;  // eta^2 / h^2, the singularity guard of mu_ij
 };
 
-// 1 / x for the pair functions; a pass may pass its own (a reciprocal estimate refined by Newton
-// steps on SIMD lanes: the same value up to round-off, without the divider).
-struct SphDivide {
-  template <class T>
-  BLUNT_HD T operator()(const T& x) const {
-    return T(1) / x;
-  }
-};
-
 // The kernel chosen at compile time (a pass branches once on SphKernel, not per pair).
 template <SphKernel K, class T>
 BLUNT_HD inline SphKernelValue<T> sph_kernel_fixed(const T& r2, const T& h) {
@@ -301,12 +292,12 @@ BLUNT_HD inline SphForceSums<T> sph_force_zero() {
 // x_ij with the order-1 correction (P = sr C, below); c_bar, rho_bar the pair means; h = h_ij.
 // With artificial stress, r_sum = R_i + R_j and fn = f_ij^n (else pass art = false and anything
 // for them).
-template <class T, class Recip = SphDivide>
+template <class T>
 BLUNT_HD inline void sph_force_pair(SphForceSums<T>& s, const Vec3<T>& xij, const T& r2,
                                     const Vec3<T>& vij, const T& h, const T& dw_r, const T& m_j,
                                     const Vec3<T>& sx, const T& c_bar, const T& rho_bar,
                                     const SphPairConst& pc, bool art, const Sym6<T>& r_sum,
-                                    const T& fn, Recip recip = {}) {
+                                    const T& fn) {
   using blunt::math::fma;
   using blunt::math::max;
   using blunt::math::min;
@@ -314,7 +305,7 @@ BLUNT_HD inline void sph_force_pair(SphForceSums<T>& s, const Vec3<T>& xij, cons
   const T vdotx = dot(vij, xij);
   // Monaghan viscosity with one division: q = 1 / ((r^2 + eta^2 h^2) rhobar), mu/rhobar = h vx q
   const T hv = h * min(vdotx, T(0));  // <= 0; zero for separating pairs
-  const T q = recip(fma(T(pc.eta2) * h, h, r2) * rho_bar);
+  const T q = T(1) / (fma(T(pc.eta2) * h, h, r2) * rho_bar);
   const T mu_r = hv * q;  // mu / rhobar
   const T mu = mu_r * rho_bar;
   const T pi = mu_r * fma(T(pc.beta), mu, -(T(pc.alpha) * c_bar));  // >= 0
