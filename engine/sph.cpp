@@ -210,9 +210,6 @@ BLUNT_FORCE_INLINE void for_each_group(const std::int32_t* list, std::size_t cou
   }
 }
 
-Sym6<double> hsum(const Sym6<Lane>& s) {
-  return {hsum(s.xx), hsum(s.yy), hsum(s.zz), hsum(s.xy), hsum(s.yz), hsum(s.zx)};
-}
 
 }  // namespace
 
@@ -770,7 +767,12 @@ void SphSystem::rate_chunk(std::size_t c, double dt, bool shepard) {
     // pair sums over the list, one neighbour per lane; the pairs inside the support (dw_r < 0)
     // are kept for the force pass, which sees the same positions (the lists extend a skin
     // beyond the support: about a fifth of the pairs are outside it)
-    SphRateSums<Lane> acc = sph_rate_zero<Lane>();
+    // why 15 separate accumulators, not a SphRateSums<Lane>: the 960-byte struct stayed in
+    // memory (its lanes stored and reloaded around the act list's masked store every group);
+    // the sums are sph_rate_pair's (kernels/sph_physics.hpp), term by term in its order
+    const Lane z(0.0);
+    Lane n00 = z, n01 = z, n02 = z, n10 = z, n11 = z, n12 = z, n20 = z, n21 = z, n22 = z;
+    Lane gxx = z, gyy = z, gzz = z, gxy = z, gyz = z, gzx = z;
     const Lane bx(xi), by(yi), bz(zi), bvx(vxi), bvy(vyi), bvz(vzi), bh(ph[i]), bm(pm[i]);
     std::int32_t* act = act_idx_.data() + ptr[i];
     std::size_t n_act = 0;
@@ -778,6 +780,7 @@ void SphSystem::rate_chunk(std::size_t c, double dt, bool shepard) {
         idx + ptr[i], static_cast<std::size_t>(ptr[i + 1] - ptr[i]), static_cast<std::int32_t>(i),
         [&](const Gather& g, const std::int32_t* lanes, std::size_t valid)
             __attribute__((always_inline)) {
+              using blunt::math::fma;
               const Fields8 ka = fetch8(reca, g);  // x y z vx vy vz m h
               const Vec3<Lane> xij{bx - ka.f[0], by - ka.f[1], bz - ka.f[2]};
               const Lane r2 = dot(xij, xij);
@@ -785,18 +788,44 @@ void SphSystem::rate_chunk(std::size_t c, double dt, bool shepard) {
               if constexpr (!Uniform) {
                 hij = Lane(0.5) * (bh + ka.f[7]);
                 mj = ka.f[6];
-                  }
+              }
               const SphKernelValue<Lane> kv = sph_kernel_fixed<K>(r2, hij);
               const Vec3<Lane> vij{bvx - ka.f[3], bvy - ka.f[4], bvz - ka.f[5]};
-              sph_rate_pair(acc, xij, vij, mj, kv.dw_r, corr);
+              const Lane a = -(mj * kv.dw_r);
+              const Lane ax = a * xij.x, ay = a * xij.y, az = a * xij.z;
+              n00 = fma(vij.x, ax, n00);
+              n01 = fma(vij.x, ay, n01);
+              n02 = fma(vij.x, az, n02);
+              n10 = fma(vij.y, ax, n10);
+              n11 = fma(vij.y, ay, n11);
+              n12 = fma(vij.y, az, n12);
+              n20 = fma(vij.z, ax, n20);
+              n21 = fma(vij.z, ay, n21);
+              n22 = fma(vij.z, az, n22);
+              if (corr) {
+                gxx = fma(xij.x, ax, gxx);
+                gyy = fma(xij.y, ay, gyy);
+                gzz = fma(xij.z, az, gzz);
+                gxy = fma(xij.x, ay, gxy);
+                gyz = fma(xij.y, az, gyz);
+                gzx = fma(xij.z, ax, gzx);
+              }
               const unsigned live = lane_mask(kv.dw_r < Lane(0.0)) & ((1u << valid) - 1u);
               n_act += compress_store(lanes, g, live, act + n_act);
             });
     act_cnt_[i] = static_cast<std::int32_t>(n_act);
     SphRateSums<double> s;
-    for (int a = 0; a < 3; ++a)
-      for (int k = 0; k < 3; ++k) s.n.a[a][k] = hsum(acc.n.a[a][k]);
-    s.gamma = corr ? hsum(acc.gamma) : Sym6<double>{0, 0, 0, 0, 0, 0};
+    s.n.a[0][0] = hsum(n00);
+    s.n.a[0][1] = hsum(n01);
+    s.n.a[0][2] = hsum(n02);
+    s.n.a[1][0] = hsum(n10);
+    s.n.a[1][1] = hsum(n11);
+    s.n.a[1][2] = hsum(n12);
+    s.n.a[2][0] = hsum(n20);
+    s.n.a[2][1] = hsum(n21);
+    s.n.a[2][2] = hsum(n22);
+    s.gamma = corr ? Sym6<double>{hsum(gxx), hsum(gyy), hsum(gzz), hsum(gxy), hsum(gyz), hsum(gzx)}
+                   : Sym6<double>{0, 0, 0, 0, 0, 0};
 
     const int out_code = update_particle(i, s, dt, shepard ? rho_shep_[i] : rho_old, nullptr);
     if (out_code != 0 && res.bad_result < 0) {
