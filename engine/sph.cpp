@@ -957,12 +957,11 @@ void SphSystem::force_chunk(std::size_t c, double dt) {
     const Lane bx(ra[0]), by(ra[1]), bz(ra[2]), bvx(ra[3]), bvy(ra[4]), bvz(ra[5]);
     const Lane bm(ra[6]), bh(ra[7]);
     const Lane brho(Corr ? rr_i[6] : rb[0]), bc(Corr ? rr_i[7] : rb[1]);
-    Lane bs[8];  // sr_i (Voigt), or the first 8 entries of P_i (row-major)
-    for (int k = 0; k < 8; ++k) bs[k] = Lane(Corr ? rb[k] : (k < 6 ? rb[2 + k] : 0.0));
-    const Lane bp22(Corr ? p22[i] : 0.0);
-    Lane br[6];  // R_i
-    if constexpr (Art)
-      for (int k = 0; k < 6; ++k) br[k] = Lane(rr_i[k]);
+    // why P_i (or sr_i) and R_i are not in the loop: their terms sum_j a_j P_i x_ij =
+    // P_i sum_j a_j x_ij (a_j = m_j dw_r, and a_j f^n for R_i) are applied once per particle
+    // from 6 accumulators, instead of 15 additions per group and 15 registers held by them
+    const Lane z(0.0);
+    Lane sax = z, say = z, saz = z, sfx = z, sfy = z, sfz = z;
     const Lane biw(Art ? iwr[i] : 0.0);  // 1 / W(dp, h_i)
     SphForceSums<Lane> acc = sph_force_zero<Lane>();
     // the artificial stress power (R_{n-1} + R_n)/2 : F_i with F_i = sum_j m_j f^n v_ji (x)
@@ -992,26 +991,25 @@ void SphSystem::force_chunk(std::size_t c, double dt) {
             mj = ka.f[6];
           }
           const Vec3<Lane> vij{bvx - ka.f[3], bvy - ka.f[4], bvz - ka.f[5]};
-          Vec3<Lane> sx;  // (sr_i + sr_j) x_ij, or (P_i + P_j) x_ij
+          Vec3<Lane> sx;  // sr_j x_ij, or P_j x_ij (the i half after the loop)
           Lane c_bar, rho_bar;
           Fields8 rr;  // R_j, and rho_j c_j with the correction
           if constexpr (Corr || Art) rr = fetch8(recr, g);
           if constexpr (Corr) {
-            Mat3<Lane> psum;
+            Mat3<Lane> pj;
             for (int k = 0; k < 3; ++k) {
-              psum.a[0][k] = bs[k] + st.f[k];
-              psum.a[1][k] = bs[3 + k] + st.f[3 + k];
+              pj.a[0][k] = st.f[k];
+              pj.a[1][k] = st.f[3 + k];
             }
-            psum.a[2][0] = bs[6] + st.f[6];
-            psum.a[2][1] = bs[7] + st.f[7];
-            psum.a[2][2] = bp22 + g(p22);
-            sx = mul(psum, xij);
+            pj.a[2][0] = st.f[6];
+            pj.a[2][1] = st.f[7];
+            pj.a[2][2] = g(p22);
+            sx = mul(pj, xij);
             c_bar = Lane(0.5) * (bc + rr.f[7]);
             rho_bar = Lane(0.5) * (brho + rr.f[6]);
           } else {
-            const Sym6<Lane> sr_sum{bs[0] + st.f[2], bs[1] + st.f[3], bs[2] + st.f[4],
-                                    bs[3] + st.f[5], bs[4] + st.f[6], bs[5] + st.f[7]};
-            sx = mul(sr_sum, xij);
+            const Sym6<Lane> sr_j{st.f[2], st.f[3], st.f[4], st.f[5], st.f[6], st.f[7]};
+            sx = mul(sr_j, xij);
             c_bar = Lane(0.5) * (bc + st.f[1]);
             rho_bar = Lane(0.5) * (brho + st.f[0]);
           }
@@ -1019,8 +1017,7 @@ void SphSystem::force_chunk(std::size_t c, double dt) {
           Sym6<Lane> r_sum{Lane(0.0), Lane(0.0), Lane(0.0), Lane(0.0), Lane(0.0), Lane(0.0)};
           Lane fn(0.0);
           if constexpr (Art) {
-            r_sum = {br[0] + rr.f[0], br[1] + rr.f[1], br[2] + rr.f[2],
-                     br[3] + rr.f[3], br[4] + rr.f[4], br[5] + rr.f[5]};
+            r_sum = {rr.f[0], rr.f[1], rr.f[2], rr.f[3], rr.f[4], rr.f[5]};  // R_j
             Lane iw = biw;  // 1 / W(dp, h): uniform h, m and rho0 give one value
             if constexpr (!Uniform) iw = Lane(0.5) * (biw + (Corr ? g(iwr) : rr.f[6]));
             if (art_n == 4) {  // why: the default; two multiplications, not a chain of three
@@ -1035,8 +1032,45 @@ void SphSystem::force_chunk(std::size_t c, double dt) {
           }
           sph_force_pair(acc, xij, r2, vij, hij, kv.dw_r, mj, sx, c_bar, rho_bar, pcst, art, r_sum,
                          fn);
+          {
+            using blunt::math::fma;
+            const Lane am = mj * kv.dw_r;
+            sax = fma(am, xij.x, sax);
+            say = fma(am, xij.y, say);
+            saz = fma(am, xij.z, saz);
+            if constexpr (Art) {
+              const Lane af = am * fn;
+              sfx = fma(af, xij.x, sfx);
+              sfy = fma(af, xij.y, sfy);
+              sfz = fma(af, xij.z, sfz);
+            }
+          }
         });
-    const double ax = hsum(acc.acc.x), ay = hsum(acc.acc.y), az = hsum(acc.acc.z);
+    double ax = hsum(acc.acc.x), ay = hsum(acc.acc.y), az = hsum(acc.acc.z);
+    {  // the i halves: P_i (or sr_i) sum_j a_j x_ij, R_i sum_j a_j f^n x_ij
+      const Vec3<double> sa{hsum(sax), hsum(say), hsum(saz)};
+      Vec3<double> ti;
+      if constexpr (Corr) {
+        Mat3<double> pi_;
+        for (int k = 0; k < 3; ++k) {
+          pi_.a[0][k] = rb[k];
+          pi_.a[1][k] = rb[3 + k];
+        }
+        pi_.a[2][0] = rb[6];
+        pi_.a[2][1] = rb[7];
+        pi_.a[2][2] = p22[i];
+        ti = mul(pi_, sa);
+      } else {
+        ti = mul(Sym6<double>{rb[2], rb[3], rb[4], rb[5], rb[6], rb[7]}, sa);
+      }
+      if constexpr (Art) {
+        const Vec3<double> sf{hsum(sfx), hsum(sfy), hsum(sfz)};
+        ti = ti + mul(Sym6<double>{rr_i[0], rr_i[1], rr_i[2], rr_i[3], rr_i[4], rr_i[5]}, sf);
+      }
+      ax += ti.x;
+      ay += ti.y;
+      az += ti.z;
+    }
     double heat = -0.5 * hsum(acc.heat);
     if constexpr (Art) {  // (R_{n-1} + R_n)/2 : F_i, and R_n kept for the next cycle
       heat -= hsum(hart);
