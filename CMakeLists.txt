@@ -90,14 +90,17 @@ set_source_files_properties(io/materials.cpp io/specimen_io.cpp io/thorax_scene.
 # the command-line tool
 add_executable(blunt io/app/main.cpp io/app/commands.cpp io/app/progress.cpp)
 target_link_libraries(blunt PRIVATE blunt::io CLI11::CLI11 fmt::fmt)
+# the git revision in run summaries and reports, taken at every build (not at configure time,
+# which left an old revision in the outputs of later commits)
 find_package(Git QUIET)
-set(BLUNT_GIT_REV "unknown")
-if(GIT_FOUND)
-  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short HEAD
-    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE BLUNT_GIT_REV
-    OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-endif()
-target_compile_definitions(blunt PRIVATE BLUNT_VERSION="${PROJECT_VERSION}" BLUNT_GIT_REV="${BLUNT_GIT_REV}"
+set(BLUNT_GIT_REV_H ${CMAKE_BINARY_DIR}/generated/blunt_git_rev.h)
+add_custom_target(blunt_git_rev
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${BLUNT_GIT_REV_H}
+          -DGIT_EXECUTABLE=${GIT_EXECUTABLE} -P ${PROJECT_SOURCE_DIR}/cmake/git_rev.cmake
+  BYPRODUCTS ${BLUNT_GIT_REV_H} COMMENT "" VERBATIM)
+add_dependencies(blunt blunt_git_rev)
+target_include_directories(blunt PRIVATE ${CMAKE_BINARY_DIR}/generated)
+target_compile_definitions(blunt PRIVATE BLUNT_VERSION="${PROJECT_VERSION}"
   BLUNT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 if(BLUNT_ENABLE_TESTS)

@@ -37,6 +37,9 @@
 #ifndef BLUNT_VERSION
 #define BLUNT_VERSION "0"
 #endif
+#if __has_include("blunt_git_rev.h")
+#include "blunt_git_rev.h"  // BLUNT_GIT_REV, written at build time (cmake/git_rev.cmake)
+#endif
 #ifndef BLUNT_GIT_REV
 #define BLUNT_GIT_REV "unknown"
 #endif
