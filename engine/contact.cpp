@@ -542,11 +542,6 @@ std::int32_t select_segment(const Model& m, const SurfaceContact& c, std::size_t
       const Vec3<double> ctr{pl[0], pl[1], pl[2]}, u{pl[3], pl[4], pl[5]};
       const double d = dot(p - ctr, u) - off;
       if (d - warp >= c.thickness || d + warp <= -reach_seg) continue;
-      // nor can it beat a shallow best (below: the deepest shallow candidate wins, ties to the
-      // lower index) when its gap, at least d - 2 warp (the surface lies within warp / 2 of
-      // the plane; 2 warp also covers the tilt of its normal), is no deeper: a slave on the
-      // corner of matching meshes projects on one of its four segments instead of all four
-      if (best_shallow && d - 2.0 * warp >= best.gap - 1e-12 * c.margin) continue;
     }
     const auto& q = c.segments[seg];
     const Vec3<double> x[4] = {node_x(n, q[0]), node_x(n, q[1]), node_x(n, q[2]), node_x(n, q[3])};

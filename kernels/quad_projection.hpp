@@ -5,9 +5,8 @@
 // counter-clockwise seen from outside (xi_a, eta_a) = (-1,-1), (1,-1), (1,1), (-1,1). The closest
 // point minimises |x(xi, eta) - p|^2 over [-1, 1]^2: Gauss-Newton steps from the centre, each
 // clamped to the square (at most 4, ending when the step is below 1e-12; for the flat or mildly
-// warped faces of a hex mesh that is 1-2, and the last evaluation is the result). The outward
-// normal there is n = x_xi x x_eta / |x_xi x x_eta|, and the signed gap g = (p - x(xi, eta)) . n
-// (negative: p is behind the segment).
+// warped faces of a hex mesh that is 2-3). The outward normal there is n = x_xi x x_eta / |x_xi x x_eta|, and the
+// signed gap g = (p - x(xi, eta)) . n (negative: p is behind the segment).
 #pragma once
 
 #include "kernels/math.hpp"
@@ -27,42 +26,40 @@ struct QuadProjection {
 BLUNT_HD inline QuadProjection project_on_quad(const Vec3<double>* x, const Vec3<double>& p) {
   using namespace blunt::math;
   constexpr double sx[4] = {-1, 1, 1, -1}, sy[4] = {-1, -1, 1, 1};
-  // the bilinear map in monomial form, x(xi, eta) = c0 + xi a + eta b + xi eta c: an evaluation
-  // is then three multiply-adds per component instead of the four shape functions
-  const Vec3<double> c0 = 0.25 * (x[0] + x[1] + x[2] + x[3]);
-  const Vec3<double> a = 0.25 * ((x[1] - x[0]) + (x[2] - x[3]));
-  const Vec3<double> b = 0.25 * ((x[3] - x[0]) + (x[2] - x[1]));
-  const Vec3<double> c = 0.25 * ((x[0] - x[1]) + (x[2] - x[3]));
   QuadProjection q;
   Vec3<double> dxi{0, 0, 0}, deta{0, 0, 0};
-  auto evaluate = [&] {
-    q.point = c0 + q.xi * a + q.eta * b + (q.xi * q.eta) * c;
-    dxi = a + q.eta * c;
-    deta = b + q.xi * c;
-  };
-  // Gauss-Newton from the centre; each evaluation is kept for the result when the next step
-  // is below 1e-12 (a flat parallelogram: the second evaluation, at the exact foot)
-  bool evaluated = false;
   for (int it = 0; it < 4; ++it) {
-    evaluate();
-    evaluated = true;
+    q.point = Vec3<double>{0, 0, 0};
+    dxi = Vec3<double>{0, 0, 0};
+    deta = Vec3<double>{0, 0, 0};
+    for (int a = 0; a < 4; ++a) {
+      const double na = 0.25 * (1 + q.xi * sx[a]) * (1 + q.eta * sy[a]);
+      q.point = q.point + na * x[a];
+      dxi = dxi + (0.25 * sx[a] * (1 + q.eta * sy[a])) * x[a];
+      deta = deta + (0.25 * sy[a] * (1 + q.xi * sx[a])) * x[a];
+    }
     const Vec3<double> r = p - q.point;
-    // [dxi.dxi dxi.deta; . deta.deta] (dxi, deta)^T = (r.dxi, r.deta)
+    // Gauss-Newton: [dxi.dxi dxi.deta; . deta.deta] (dxi, deta)^T = (r.dxi, r.deta)
     const double a11 = dot(dxi, dxi), a12 = dot(dxi, deta), a22 = dot(deta, deta);
     const double b1 = dot(r, dxi), b2 = dot(r, deta);
     const double det = a11 * a22 - a12 * a12;
     if (!(det > 0.0)) break;
-    const double inv = 1.0 / det;
-    const double xi = min(max(q.xi + (a22 * b1 - a12 * b2) * inv, -1.0), 1.0);
-    const double eta = min(max(q.eta + (a11 * b2 - a12 * b1) * inv, -1.0), 1.0);
+    const double xi = min(max(q.xi + (a22 * b1 - a12 * b2) / det, -1.0), 1.0);
+    const double eta = min(max(q.eta + (a11 * b2 - a12 * b1) / det, -1.0), 1.0);
     const double step = abs(xi - q.xi) + abs(eta - q.eta);
-    if (step < 1e-12) break;  // converged at the evaluated point
     q.xi = xi;
     q.eta = eta;
-    evaluated = false;
+    if (step < 1e-12) break;  // converged (a flat parallelogram: after the first step)
   }
-  if (!evaluated) evaluate();
-  for (int k = 0; k < 4; ++k) q.w[k] = 0.25 * (1 + q.xi * sx[k]) * (1 + q.eta * sy[k]);
+  q.point = Vec3<double>{0, 0, 0};
+  dxi = Vec3<double>{0, 0, 0};
+  deta = Vec3<double>{0, 0, 0};
+  for (int a = 0; a < 4; ++a) {
+    q.w[a] = 0.25 * (1 + q.xi * sx[a]) * (1 + q.eta * sy[a]);
+    q.point = q.point + q.w[a] * x[a];
+    dxi = dxi + (0.25 * sx[a] * (1 + q.eta * sy[a])) * x[a];
+    deta = deta + (0.25 * sy[a] * (1 + q.xi * sx[a])) * x[a];
+  }
   const Vec3<double> nn = cross(dxi, deta);
   const double len = sqrt(dot(nn, nn));
   q.normal = len > 0.0 ? (1.0 / len) * nn : Vec3<double>{0, 0, 1};

@@ -222,5 +222,25 @@ TEST(ThoraxScene, CoarseHubyxTakesCaseAImpactStably) {
   EXPECT_LT(imp.v[1], 0.0);
 }
 
+// The default-resolution Bir case A scenes of both variants take their first cycles of impact
+// (a few tens): the full-size models, which the coarse ones above do not stand for (an SPH
+// change that passed every SPH test and the coarse thorax gave a non-finite particle force in
+// the default thorax at cycle 9).
+TEST(ThoraxScene, DefaultCaseAScenesOfBothVariantsStartCleanly) {
+  for (const char* scene : {"bir_case_a.toml", "bir_case_a_hubyx.toml"}) {
+    SCOPED_TRACE(scene);
+    const SceneSpec spec = read_scene_file(std::string(BLUNT_SOURCE_DIR) + "/scenes/" + scene,
+                                           {{"run.end_time", "\"20 us\""}});
+    BuiltScene s = build_scene(spec);
+    RunConfig cfg;
+    cfg.threads = 2;
+    const RunResult r = run_model(s, cfg);
+    ASSERT_FALSE(r.failed) << r.failure;
+    EXPECT_GE(r.cycles, 20);
+    EXPECT_LT(std::abs(r.final_energy.relative_error), 0.01);
+    EXPECT_LT(s.model.rigid_bodies[0].v[1], 0.0);
+  }
+}
+
 }  // namespace
 }  // namespace blunt
