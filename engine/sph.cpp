@@ -121,13 +121,18 @@ inline double hmax(const Lane& b) {
 struct Fields8 {
   Lane f[8];
 };
+// record j of rec (8 doubles each); why the unsigned 64-bit offset: one zero-extending load and
+// a shift per index (a 32-bit 8 j, sign-extended and shifted again, took 4 instructions)
+BLUNT_FORCE_INLINE const double* rec_at(const double* rec, std::int32_t j) {
+  return rec + (static_cast<std::size_t>(static_cast<std::uint32_t>(j)) << 3);
+}
 BLUNT_FORCE_INLINE Fields8 fetch8(const double* rec, const Gather& g) {
   Fields8 out;
 #if defined(__AVX512F__)
-  const __m512d r0 = _mm512_load_pd(rec + 8 * g.idx[0]), r1 = _mm512_load_pd(rec + 8 * g.idx[1]);
-  const __m512d r2 = _mm512_load_pd(rec + 8 * g.idx[2]), r3 = _mm512_load_pd(rec + 8 * g.idx[3]);
-  const __m512d r4 = _mm512_load_pd(rec + 8 * g.idx[4]), r5 = _mm512_load_pd(rec + 8 * g.idx[5]);
-  const __m512d r6 = _mm512_load_pd(rec + 8 * g.idx[6]), r7 = _mm512_load_pd(rec + 8 * g.idx[7]);
+  const __m512d r0 = _mm512_load_pd(rec_at(rec, g.idx[0])), r1 = _mm512_load_pd(rec_at(rec, g.idx[1]));
+  const __m512d r2 = _mm512_load_pd(rec_at(rec, g.idx[2])), r3 = _mm512_load_pd(rec_at(rec, g.idx[3]));
+  const __m512d r4 = _mm512_load_pd(rec_at(rec, g.idx[4])), r5 = _mm512_load_pd(rec_at(rec, g.idx[5]));
+  const __m512d r6 = _mm512_load_pd(rec_at(rec, g.idx[6])), r7 = _mm512_load_pd(rec_at(rec, g.idx[7]));
   // pairs of records: t0 = (r0[0] r1[0] | r0[2] r1[2] | r0[4] r1[4] | r0[6] r1[6]), t1 the odd
   // fields
   const __m512d t0 = _mm512_unpacklo_pd(r0, r1), t1 = _mm512_unpackhi_pd(r0, r1);
@@ -192,14 +197,19 @@ BLUNT_FORCE_INLINE void for_each_group(const std::int32_t* list, std::size_t cou
   for (; k + kW <= count; k += kW) body(Gather(list + k), list + k, kW);
   if (k < count) {
     alignas(64) std::int32_t pad[kW];
+#if BLUNT_ENABLE_SIMD && defined(__AVX512F__) && defined(__AVX512VL__)
+    // why a masked load: the per-lane conditional copy was a branch per lane and 8 narrow
+    // stores read back by one wide load (no store forwarding)
+    const auto m = static_cast<__mmask8>((1u << (count - k)) - 1u);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(pad),
+                       _mm256_mask_loadu_epi32(_mm256_set1_epi32(self), m, list + k));
+#else
     for (std::size_t l = 0; l < kW; ++l) pad[l] = k + l < count ? list[k + l] : self;
+#endif
     body(Gather(pad), static_cast<const std::int32_t*>(pad), count - k);
   }
 }
 
-Sym6<double> hsum(const Sym6<Lane>& s) {
-  return {hsum(s.xx), hsum(s.yy), hsum(s.zz), hsum(s.xy), hsum(s.yz), hsum(s.zx)};
-}
 
 }  // namespace
 
@@ -243,15 +253,7 @@ SphSystem::SphSystem(ParticleStore& ps, std::vector<SphMaterial> materials,
   if (opt_.chunk < 1) bad("chunk must be >= 1");
   if (opt_.shepard_interval < 0) bad("shepard_interval must be >= 0");
   pair_ = {opt_.alpha, opt_.beta, opt_.eta2};
-  using C = SphKernel;
-  force_bodies_ = {[this](std::size_t c) { force_chunk<C::CubicSpline, false, false>(c, cur_dt_); },
-                   [this](std::size_t c) { force_chunk<C::CubicSpline, false, true>(c, cur_dt_); },
-                   [this](std::size_t c) { force_chunk<C::CubicSpline, true, false>(c, cur_dt_); },
-                   [this](std::size_t c) { force_chunk<C::CubicSpline, true, true>(c, cur_dt_); },
-                   [this](std::size_t c) { force_chunk<C::WendlandC2, false, false>(c, cur_dt_); },
-                   [this](std::size_t c) { force_chunk<C::WendlandC2, false, true>(c, cur_dt_); },
-                   [this](std::size_t c) { force_chunk<C::WendlandC2, true, false>(c, cur_dt_); },
-                   [this](std::size_t c) { force_chunk<C::WendlandC2, true, true>(c, cur_dt_); }};
+  force_bodies_ = make_force_bodies(std::make_index_sequence<16>{});
 }
 
 void SphSystem::set_images(std::vector<SphImage> images) {
@@ -360,13 +362,13 @@ void SphSystem::initialize(Executor& ex) {
   c_.assign(n, 0.0);
   rec_a_.assign(8 * n, 0.0);
   rec_b_.assign(8 * n, 0.0);
-  rec_r_.assign(opt_.artificial_stress ? 8 * n : 0, 0.0);
+  rec_r_.assign(opt_.artificial_stress || opt_.gradient_correction ? 8 * n : 0, 0.0);
   for (auto& a : rs_prev_) a.assign(opt_.artificial_stress ? n : 0, 0.0);
   inv_wref_.assign(opt_.artificial_stress ? n : 0, 0.0);
   rho_shep_.assign(opt_.shepard_interval > 0 ? n : 0, 0.0);
   for (std::size_t k = 0; k < 6; ++k)
     corr_[k].assign(opt_.gradient_correction ? n : 0, k < 3 ? 1.0 : 0.0);
-  for (auto& a : pk2_) a.assign(opt_.gradient_correction ? n : 0, 0.0);
+  p22_.assign(opt_.gradient_correction ? n : 0, 0.0);
   chunk_.assign(num_chunks(), ChunkResult{});
   last_perm_.reserve(n);
   inv_perm_.resize(n);
@@ -425,18 +427,23 @@ void SphSystem::derived(std::size_t i) {
   const Sym6<double> sr = sigma_over_rho2(s, p.p[i], rho);
   c_[i] = sph_sound_speed(mc, rho, p.rho0[i]);
   double* rb = rec_b_.data() + 8 * i;
-  rb[0] = rho;
-  rb[1] = c_[i];
+  double* rr = rec_r_.empty() ? nullptr : rec_r_.data() + 8 * i;
   if (opt_.gradient_correction) {
     const Sym6<double> c{corr_[0][i], corr_[1][i], corr_[2][i],
                          corr_[3][i], corr_[4][i], corr_[5][i]};
     const Mat3<double> pk = sym_mul_sym(sr, c);
     for (int k = 0; k < 3; ++k) {
-      rb[2 + k] = pk.a[0][k];
-      rb[5 + k] = pk.a[1][k];
-      pk2_[static_cast<std::size_t>(k)][i] = pk.a[2][k];
+      rb[k] = pk.a[0][k];
+      rb[3 + k] = pk.a[1][k];
     }
+    rb[6] = pk.a[2][0];
+    rb[7] = pk.a[2][1];
+    p22_[i] = pk.a[2][2];
+    rr[6] = rho;
+    rr[7] = c_[i];
   } else {
+    rb[0] = rho;
+    rb[1] = c_[i];
     rb[2] = sr.xx;
     rb[3] = sr.yy;
     rb[4] = sr.zz;
@@ -448,15 +455,18 @@ void SphSystem::derived(std::size_t i) {
     const double pr = p.p[i];
     const Sym6<double> sig{s.xx - pr, s.yy - pr, s.zz - pr, s.xy, s.yz, s.zx};
     const Sym6<double> r = sph_artificial_stress(sig, rho, opt_.art_eps);
-    double* rr = rec_r_.data() + 8 * i;
     rr[0] = r.xx;
     rr[1] = r.yy;
     rr[2] = r.zz;
     rr[3] = r.xy;
     rr[4] = r.yz;
     rr[5] = r.zx;
-    rr[6] = inv_wref_[i];
-    rr[7] = 0.0;
+    if (!opt_.gradient_correction) {
+      rr[6] = inv_wref_[i];
+      rr[7] = 0.0;
+    }
+  } else if (rr) {
+    for (int k = 0; k < 6; ++k) rr[k] = 0.0;
   }
 }
 
@@ -478,13 +488,11 @@ void SphSystem::sync_image_state() {
     // the derived arrays too (copied, not recomputed: the artificial stress costs eigenvalues)
     c_[a] = c_[b];
     std::copy_n(rec_b_.data() + 8 * b, 8, rec_b_.data() + 8 * a);
-    if (opt_.artificial_stress) {
-      std::copy_n(rec_r_.data() + 8 * b, 8, rec_r_.data() + 8 * a);
-      rec_r_[8 * a + 6] = inv_wref_[a];
-    }
+    if (!rec_r_.empty()) std::copy_n(rec_r_.data() + 8 * b, 8, rec_r_.data() + 8 * a);
+    if (opt_.artificial_stress && !opt_.gradient_correction) rec_r_[8 * a + 6] = inv_wref_[a];
     if (opt_.gradient_correction) {
       for (auto& arr : corr_) arr[a] = arr[b];
-      for (auto& arr : pk2_) arr[a] = arr[b];
+      p22_[a] = p22_[b];
     }
   }
 }
@@ -759,7 +767,12 @@ void SphSystem::rate_chunk(std::size_t c, double dt, bool shepard) {
     // pair sums over the list, one neighbour per lane; the pairs inside the support (dw_r < 0)
     // are kept for the force pass, which sees the same positions (the lists extend a skin
     // beyond the support: about a fifth of the pairs are outside it)
-    SphRateSums<Lane> acc = sph_rate_zero<Lane>();
+    // why 15 separate accumulators, not a SphRateSums<Lane>: the 960-byte struct stayed in
+    // memory (its lanes stored and reloaded around the act list's masked store every group);
+    // the sums are sph_rate_pair's (kernels/sph_physics.hpp), term by term in its order
+    const Lane z(0.0);
+    Lane n00 = z, n01 = z, n02 = z, n10 = z, n11 = z, n12 = z, n20 = z, n21 = z, n22 = z;
+    Lane gxx = z, gyy = z, gzz = z, gxy = z, gyz = z, gzx = z;
     const Lane bx(xi), by(yi), bz(zi), bvx(vxi), bvy(vyi), bvz(vzi), bh(ph[i]), bm(pm[i]);
     std::int32_t* act = act_idx_.data() + ptr[i];
     std::size_t n_act = 0;
@@ -767,6 +780,7 @@ void SphSystem::rate_chunk(std::size_t c, double dt, bool shepard) {
         idx + ptr[i], static_cast<std::size_t>(ptr[i + 1] - ptr[i]), static_cast<std::int32_t>(i),
         [&](const Gather& g, const std::int32_t* lanes, std::size_t valid)
             __attribute__((always_inline)) {
+              using blunt::math::fma;
               const Fields8 ka = fetch8(reca, g);  // x y z vx vy vz m h
               const Vec3<Lane> xij{bx - ka.f[0], by - ka.f[1], bz - ka.f[2]};
               const Lane r2 = dot(xij, xij);
@@ -777,15 +791,41 @@ void SphSystem::rate_chunk(std::size_t c, double dt, bool shepard) {
               }
               const SphKernelValue<Lane> kv = sph_kernel_fixed<K>(r2, hij);
               const Vec3<Lane> vij{bvx - ka.f[3], bvy - ka.f[4], bvz - ka.f[5]};
-              sph_rate_pair(acc, xij, vij, mj, kv.dw_r, corr);
+              const Lane a = -(mj * kv.dw_r);
+              const Lane ax = a * xij.x, ay = a * xij.y, az = a * xij.z;
+              n00 = fma(vij.x, ax, n00);
+              n01 = fma(vij.x, ay, n01);
+              n02 = fma(vij.x, az, n02);
+              n10 = fma(vij.y, ax, n10);
+              n11 = fma(vij.y, ay, n11);
+              n12 = fma(vij.y, az, n12);
+              n20 = fma(vij.z, ax, n20);
+              n21 = fma(vij.z, ay, n21);
+              n22 = fma(vij.z, az, n22);
+              if (corr) {
+                gxx = fma(xij.x, ax, gxx);
+                gyy = fma(xij.y, ay, gyy);
+                gzz = fma(xij.z, az, gzz);
+                gxy = fma(xij.x, ay, gxy);
+                gyz = fma(xij.y, az, gyz);
+                gzx = fma(xij.z, ax, gzx);
+              }
               const unsigned live = lane_mask(kv.dw_r < Lane(0.0)) & ((1u << valid) - 1u);
               n_act += compress_store(lanes, g, live, act + n_act);
             });
     act_cnt_[i] = static_cast<std::int32_t>(n_act);
     SphRateSums<double> s;
-    for (int a = 0; a < 3; ++a)
-      for (int k = 0; k < 3; ++k) s.n.a[a][k] = hsum(acc.n.a[a][k]);
-    s.gamma = corr ? hsum(acc.gamma) : Sym6<double>{0, 0, 0, 0, 0, 0};
+    s.n.a[0][0] = hsum(n00);
+    s.n.a[0][1] = hsum(n01);
+    s.n.a[0][2] = hsum(n02);
+    s.n.a[1][0] = hsum(n10);
+    s.n.a[1][1] = hsum(n11);
+    s.n.a[1][2] = hsum(n12);
+    s.n.a[2][0] = hsum(n20);
+    s.n.a[2][1] = hsum(n21);
+    s.n.a[2][2] = hsum(n22);
+    s.gamma = corr ? Sym6<double>{hsum(gxx), hsum(gyy), hsum(gzz), hsum(gxy), hsum(gyz), hsum(gzx)}
+                   : Sym6<double>{0, 0, 0, 0, 0, 0};
 
     const int out_code = update_particle(i, s, dt, shepard ? rho_shep_[i] : rho_old, nullptr);
     if (out_code != 0 && res.bad_result < 0) {
@@ -886,7 +926,7 @@ void SphSystem::boundary_chunk(std::size_t c, double dt) {
   }
 }
 
-template <SphKernel K, bool Uniform, bool Corr>
+template <SphKernel K, bool Uniform, bool Corr, bool Art>
 void SphSystem::force_chunk(std::size_t c, double dt) {
   ParticleStore& p = ps_;
   const std::size_t b = c * opt_.chunk, e = std::min(b + opt_.chunk, p.size());
@@ -900,10 +940,9 @@ void SphSystem::force_chunk(std::size_t c, double dt) {
   const double* reca = rec_a_.data();
   const double* recb = rec_b_.data();
   const double* recr = rec_r_.data();
-  const double* pk2[3] = {nullptr, nullptr, nullptr};
-  if constexpr (Corr)
-    for (std::size_t k = 0; k < 3; ++k) pk2[k] = pk2_[k].data();
-  const bool art = opt_.artificial_stress;
+  const double* p22 = Corr ? p22_.data() : nullptr;
+  const double* iwr = inv_wref_.data();
+  constexpr bool art = Art;
   const int art_n = opt_.art_n;
   const SphPairConst pcst = pair_;
   for (std::size_t i = b; i < e; ++i) {
@@ -914,18 +953,26 @@ void SphSystem::force_chunk(std::size_t c, double dt) {
     // particle i: its records broadcast to the lanes
     const double* ra = reca + 8 * i;
     const double* rb = recb + 8 * i;
+    const double* rr_i = Corr || Art ? recr + 8 * i : nullptr;
     const Lane bx(ra[0]), by(ra[1]), bz(ra[2]), bvx(ra[3]), bvy(ra[4]), bvz(ra[5]);
-    const Lane bm(ra[6]), bh(ra[7]), brho(rb[0]), bc(rb[1]);
-    Lane bs[6];  // sr_i (Voigt), or the first two rows of P_i
-    for (int k = 0; k < 6; ++k) bs[k] = Lane(rb[2 + k]);
-    Lane bp2[3];  // the third row of P_i
-    if constexpr (Corr)
-      for (std::size_t k = 0; k < 3; ++k) bp2[k] = Lane(pk2[k][i]);
-    Lane br[7];  // R_i and 1 / W(dp, h_i)
-    if (art)
-      for (int k = 0; k < 7; ++k) br[k] = Lane(recr[8 * i + static_cast<std::size_t>(k)]);
+    const Lane bm(ra[6]), bh(ra[7]);
+    const Lane brho(Corr ? rr_i[6] : rb[0]), bc(Corr ? rr_i[7] : rb[1]);
+    // why P_i (or sr_i) and R_i are not in the loop: their terms sum_j a_j P_i x_ij =
+    // P_i sum_j a_j x_ij (a_j = m_j dw_r, and a_j f^n for R_i) are applied once per particle
+    // from 6 accumulators, instead of 15 additions per group and 15 registers held by them
+    const Lane z(0.0);
+    Lane sax = z, say = z, saz = z, sfx = z, sfy = z, sfz = z;
+    const Lane biw(Art ? iwr[i] : 0.0);  // 1 / W(dp, h_i)
     SphForceSums<Lane> acc = sph_force_zero<Lane>();
-    SphRateSums<Lane> fr = sph_rate_zero<Lane>();  // F_i = sum m_j f^n v_ji (x) grad_i W_ij
+    // the artificial stress power (R_{n-1} + R_n)/2 : F_i with F_i = sum_j m_j f^n v_ji (x)
+    // grad_i W_ij, summed per pair as -m_j f^n dw_r v_ij . (R_mid x_ij): one accumulator
+    // instead of the 9 of F_i (R_mid is known before the loop: R_n came from the rate pass)
+    Sym6<Lane> bq{Lane(0.0), Lane(0.0), Lane(0.0), Lane(0.0), Lane(0.0), Lane(0.0)};
+    if constexpr (Art)
+      bq = {Lane(0.5 * (rs_prev_[0][i] + rr_i[0])), Lane(0.5 * (rs_prev_[1][i] + rr_i[1])),
+            Lane(0.5 * (rs_prev_[2][i] + rr_i[2])), Lane(0.5 * (rs_prev_[3][i] + rr_i[3])),
+            Lane(0.5 * (rs_prev_[4][i] + rr_i[4])), Lane(0.5 * (rs_prev_[5][i] + rr_i[5]))};
+    Lane hart(0.0);
     // the pairs inside the support found by the rate pass, or the full list (fixed particles
     // updated by boundary_chunk())
     const bool full = act_cnt_[i] < 0;
@@ -935,7 +982,7 @@ void SphSystem::force_chunk(std::size_t c, double dt) {
         list, count, static_cast<std::int32_t>(i),
         [&](const Gather& g, const std::int32_t*, std::size_t) __attribute__((always_inline)) {
           const Fields8 ka = fetch8(reca, g);  // x y z vx vy vz m h of the neighbours
-          const Fields8 st = fetch8(recb, g);  // rho c sr (or P rows 1-2)
+          const Fields8 st = fetch8(recb, g);  // rho c sr, or P (8 of 9)
           const Vec3<Lane> xij{bx - ka.f[0], by - ka.f[1], bz - ka.f[2]};
           const Lane r2 = dot(xij, xij);
           Lane hij = bh, mj = bm;
@@ -943,49 +990,91 @@ void SphSystem::force_chunk(std::size_t c, double dt) {
             hij = Lane(0.5) * (bh + ka.f[7]);
             mj = ka.f[6];
           }
-          const SphKernelValue<Lane> kv = sph_kernel_fixed<K>(r2, hij);
           const Vec3<Lane> vij{bvx - ka.f[3], bvy - ka.f[4], bvz - ka.f[5]};
-          Vec3<Lane> sx;  // (sr_i + sr_j) x_ij, or (P_i + P_j) x_ij
+          Vec3<Lane> sx;  // sr_j x_ij, or P_j x_ij (the i half after the loop)
+          Lane c_bar, rho_bar;
+          Fields8 rr;  // R_j, and rho_j c_j with the correction
+          if constexpr (Corr || Art) rr = fetch8(recr, g);
           if constexpr (Corr) {
-            Mat3<Lane> psum;
+            Mat3<Lane> pj;
             for (int k = 0; k < 3; ++k) {
-              psum.a[0][k] = bs[k] + st.f[2 + k];
-              psum.a[1][k] = bs[3 + k] + st.f[5 + k];
-              psum.a[2][k] = bp2[k] + g(pk2[k]);
+              pj.a[0][k] = st.f[k];
+              pj.a[1][k] = st.f[3 + k];
             }
-            sx = mul(psum, xij);
+            pj.a[2][0] = st.f[6];
+            pj.a[2][1] = st.f[7];
+            pj.a[2][2] = g(p22);
+            sx = mul(pj, xij);
+            c_bar = Lane(0.5) * (bc + rr.f[7]);
+            rho_bar = Lane(0.5) * (brho + rr.f[6]);
           } else {
-            const Sym6<Lane> sr_sum{bs[0] + st.f[2], bs[1] + st.f[3], bs[2] + st.f[4],
-                                    bs[3] + st.f[5], bs[4] + st.f[6], bs[5] + st.f[7]};
-            sx = mul(sr_sum, xij);
+            const Sym6<Lane> sr_j{st.f[2], st.f[3], st.f[4], st.f[5], st.f[6], st.f[7]};
+            sx = mul(sr_j, xij);
+            c_bar = Lane(0.5) * (bc + st.f[1]);
+            rho_bar = Lane(0.5) * (brho + st.f[0]);
           }
-          const Lane c_bar = Lane(0.5) * (bc + st.f[1]);
-          const Lane rho_bar = Lane(0.5) * (brho + st.f[0]);
+          const SphKernelValue<Lane> kv = sph_kernel_fixed<K>(r2, hij);
           Sym6<Lane> r_sum{Lane(0.0), Lane(0.0), Lane(0.0), Lane(0.0), Lane(0.0), Lane(0.0)};
           Lane fn(0.0);
-          if (art) {
-            const Fields8 rr = fetch8(recr, g);
-            r_sum = {br[0] + rr.f[0], br[1] + rr.f[1], br[2] + rr.f[2],
-                     br[3] + rr.f[3], br[4] + rr.f[4], br[5] + rr.f[5]};
-            Lane iw = br[6];  // 1 / W(dp, h): uniform h, m and rho0 give one value
-            if constexpr (!Uniform) iw = Lane(0.5) * (br[6] + rr.f[6]);
-            fn = sph_tensile_factor(kv.w, iw, art_n);
-            sph_rate_pair(fr, xij, vij, mj * fn, kv.dw_r, false);
+          if constexpr (Art) {
+            r_sum = {rr.f[0], rr.f[1], rr.f[2], rr.f[3], rr.f[4], rr.f[5]};  // R_j
+            Lane iw = biw;  // 1 / W(dp, h): uniform h, m and rho0 give one value
+            if constexpr (!Uniform) iw = Lane(0.5) * (biw + (Corr ? g(iwr) : rr.f[6]));
+            if (art_n == 4) {  // why: the default; two multiplications, not a chain of three
+              const Lane f = kv.w * iw;
+              const Lane f2 = f * f;
+              fn = f2 * f2;
+            } else {
+              fn = sph_tensile_factor(kv.w, iw, art_n);
+            }
+            using blunt::math::fma;
+            hart = fma((mj * fn) * kv.dw_r, dot(vij, mul(bq, xij)), hart);
           }
           sph_force_pair(acc, xij, r2, vij, hij, kv.dw_r, mj, sx, c_bar, rho_bar, pcst, art, r_sum,
                          fn);
+          {
+            using blunt::math::fma;
+            const Lane am = mj * kv.dw_r;
+            sax = fma(am, xij.x, sax);
+            say = fma(am, xij.y, say);
+            saz = fma(am, xij.z, saz);
+            if constexpr (Art) {
+              const Lane af = am * fn;
+              sfx = fma(af, xij.x, sfx);
+              sfy = fma(af, xij.y, sfy);
+              sfz = fma(af, xij.z, sfz);
+            }
+          }
         });
-    const double ax = hsum(acc.acc.x), ay = hsum(acc.acc.y), az = hsum(acc.acc.z);
+    double ax = hsum(acc.acc.x), ay = hsum(acc.acc.y), az = hsum(acc.acc.z);
+    {  // the i halves: P_i (or sr_i) sum_j a_j x_ij, R_i sum_j a_j f^n x_ij
+      const Vec3<double> sa{hsum(sax), hsum(say), hsum(saz)};
+      Vec3<double> ti;
+      if constexpr (Corr) {
+        Mat3<double> pi_;
+        for (int k = 0; k < 3; ++k) {
+          pi_.a[0][k] = rb[k];
+          pi_.a[1][k] = rb[3 + k];
+        }
+        pi_.a[2][0] = rb[6];
+        pi_.a[2][1] = rb[7];
+        pi_.a[2][2] = p22[i];
+        ti = mul(pi_, sa);
+      } else {
+        ti = mul(Sym6<double>{rb[2], rb[3], rb[4], rb[5], rb[6], rb[7]}, sa);
+      }
+      if constexpr (Art) {
+        const Vec3<double> sf{hsum(sfx), hsum(sfy), hsum(sfz)};
+        ti = ti + mul(Sym6<double>{rr_i[0], rr_i[1], rr_i[2], rr_i[3], rr_i[4], rr_i[5]}, sf);
+      }
+      ax += ti.x;
+      ay += ti.y;
+      az += ti.z;
+    }
     double heat = -0.5 * hsum(acc.heat);
-    if (art) {  // (R_{n-1} + R_n)/2 : F_i, and R_n kept for the next cycle
-      Mat3<double> f;
-      for (int a = 0; a < 3; ++a)
-        for (int k = 0; k < 3; ++k) f.a[a][k] = hsum(fr.n.a[a][k]);
+    if constexpr (Art) {  // (R_{n-1} + R_n)/2 : F_i, and R_n kept for the next cycle
+      heat -= hsum(hart);
       const double* rn = recr + 8 * i;
-      const Sym6<double> r_mid{0.5 * (rs_prev_[0][i] + rn[0]), 0.5 * (rs_prev_[1][i] + rn[1]),
-                               0.5 * (rs_prev_[2][i] + rn[2]), 0.5 * (rs_prev_[3][i] + rn[3]),
-                               0.5 * (rs_prev_[4][i] + rn[4]), 0.5 * (rs_prev_[5][i] + rn[5])};
-      heat += ddot(r_mid, sym(f));
       for (std::size_t k = 0; k < 6; ++k) rs_prev_[k][i] = rn[k];
     }
     const double mu_max = hmax(acc.mu_max);
@@ -1089,8 +1178,9 @@ void SphSystem::compute_forces(Executor& ex, double dt_prev, std::int64_t cycle,
   }
 
   // (the bodies are built once per system and capture only `this`: no allocation per cycle)
-  const std::size_t which =
-      (wendland ? 4u : 0u) + (uniform_ ? 2u : 0u) + (opt_.gradient_correction ? 1u : 0u);
+  const std::size_t which = (wendland ? 8u : 0u) + (uniform_ ? 4u : 0u) +
+                            (opt_.gradient_correction ? 2u : 0u) +
+                            (opt_.artificial_stress ? 1u : 0u);
   ex.run(ex.pass_id("sph.force"), nc, force_bodies_[which]);
   dt_stable_ = std::numeric_limits<double>::infinity();
   dt_particle_ = -1;

@@ -76,6 +76,7 @@
 #include <functional>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "engine/aligned.hpp"
@@ -243,8 +244,17 @@ class SphSystem {
  private:
   template <SphKernel K, bool Uniform>
   void rate_chunk(std::size_t c, double dt_prev, bool shepard);
-  template <SphKernel K, bool Uniform, bool Corr>
+  template <SphKernel K, bool Uniform, bool Corr, bool Art>
   void force_chunk(std::size_t c, double dt_prev);
+  // the 16 instantiations of force_chunk, index kernel x uniform x corr x art (bits 3..0)
+  template <std::size_t... I>
+  std::array<std::function<void(std::size_t)>, 16> make_force_bodies(std::index_sequence<I...>) {
+    return {[this](std::size_t c) {
+      constexpr std::size_t k = I;
+      force_chunk<(k & 8u) ? SphKernel::WendlandC2 : SphKernel::CubicSpline, (k & 4u) != 0,
+                  (k & 2u) != 0, (k & 1u) != 0>(c, cur_dt_);
+    }...};
+  }
   template <SphKernel K>
   void shepard_chunk(std::size_t c);
   template <SphKernel K>
@@ -285,8 +295,11 @@ class SphSystem {
   // neighbour with one load instead of 8 gathers (engine/sph.cpp, fetch8):
   //   rec_a_  x y z vx vy vz m h                (written at the start of each cycle)
   //   rec_b_  rho c sr_xx sr_yy sr_zz sr_xy sr_yz sr_zx, or with the order-1 correction
-  //           rho c P_xx P_xy P_xz P_yx P_yy P_yz (the third row of P in pk2_)
-  //   rec_r_  R_xx R_yy R_zz R_xy R_yz R_zx 1/W(dp,h) 0   (artificial stress)
+  //           P_xx P_xy P_xz P_yx P_yy P_yz P_zx P_zy (P_zz in p22_)
+  //   rec_r_  R_xx R_yy R_zz R_xy R_yz R_zx 1/W(dp,h) 0   (artificial stress), or with the
+  //           order-1 correction R_xx .. R_zx rho c (R = 0 without artificial stress)
+  // (why rho and c move with the correction: 23 values per neighbour fit 3 records and one
+  // gather, where the 9 of P and 2 more took 3 gathers)
   AlignedVector<double> rec_a_, rec_b_, rec_r_;
   AlignedVector<double> inv_wref_;  // 1 / W(dp, h), m^3
   AlignedVector<double> rho_shep_;  // Shepard densities
@@ -294,7 +307,7 @@ class SphSystem {
   // rate pass at the particle's list offset, count act_cnt_; -1: use the full list)
   std::vector<std::int32_t> act_idx_, act_cnt_;
   std::array<AlignedVector<double>, 6> corr_;  // order-1 correction C (Voigt), this cycle
-  std::array<AlignedVector<double>, 3> pk2_;   // P = sr C, its third row
+  AlignedVector<double> p22_;                  // P_zz of P = sr C
   // R of the last cycle, for the trapezoid of the artificial stress power: the one array that
   // lives from cycle to cycle outside the store (permuted with it; a checkpoint needs it for a
   // bitwise restart, or R is recomputed from the stored stress at the cost of one step's
@@ -302,7 +315,7 @@ class SphSystem {
   std::array<AlignedVector<double>, 6> rs_prev_;
   // the positions at the last neighbour build (the same as SphNeighbours keeps), for checkpoints
   std::array<AlignedVector<double>, 3> list_ref_;
-  std::array<std::function<void(std::size_t)>, 8> force_bodies_;  // kernel x uniform x corr
+  std::array<std::function<void(std::size_t)>, 16> force_bodies_;
 
   struct ChunkResult {
     std::int64_t bad_input = -1, bad_result = -1;

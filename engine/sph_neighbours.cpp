@@ -7,6 +7,11 @@
 #include <stdexcept>
 #include <string>
 
+#if BLUNT_ENABLE_SIMD && defined(__AVX512F__) && defined(__AVX512VL__)
+#include <immintrin.h>
+#define BLUNT_NBR_AVX512 1
+#endif
+
 namespace blunt {
 
 namespace {
@@ -214,7 +219,35 @@ void SphNeighbours::query(const ParticleStore& ps, std::size_t i, ChunkBuffer& o
   const auto self = static_cast<std::int32_t>(i);
   for (std::size_t r = 0; r < num_rows; ++r) {
     const std::int32_t b = rows[2 * r], e = rows[2 * r + 1];
-    for (std::int32_t s = b; s < e; ++s) {
+    std::int32_t s = b;
+#if BLUNT_NBR_AVX512
+    if constexpr (Identity) {
+      // 8 candidates at a time (the store is in cell order: a row's candidates are consecutive
+      // particles), the hits compressed in a register and stored in order: the same distance
+      // test (mul, add, no fma) and the same lists as the scalar loop below
+      const __m512d vxi = _mm512_set1_pd(xi), vyi = _mm512_set1_pd(yi), vzi = _mm512_set1_pd(zi);
+      const __m512d vr2 = _mm512_set1_pd(r2_max);
+      const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+      const __m256i vself = _mm256_set1_epi32(self);
+      for (; s < e; s += 8) {
+        const int left = e - s;
+        const auto in = static_cast<__mmask8>(left >= 8 ? 0xFFu : (1u << left) - 1u);
+        const __m512d dx = _mm512_sub_pd(vxi, _mm512_maskz_loadu_pd(in, px + s));
+        const __m512d dy = _mm512_sub_pd(vyi, _mm512_maskz_loadu_pd(in, py + s));
+        const __m512d dz = _mm512_sub_pd(vzi, _mm512_maskz_loadu_pd(in, pz + s));
+        const __m512d r2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                                         _mm512_mul_pd(dz, dz));
+        const __m256i vj = _mm256_add_epi32(_mm256_set1_epi32(s), lane);
+        const __mmask8 hit = _mm512_mask_cmp_pd_mask(in, r2, vr2, _CMP_LT_OQ) &
+                             _mm256_cmpneq_epi32_mask(vj, vself);
+        const auto n_hit = static_cast<unsigned>(__builtin_popcount(hit));
+        _mm256_mask_storeu_epi32(o + cnt, static_cast<__mmask8>((1u << n_hit) - 1u),
+                                 _mm256_maskz_compress_epi32(hit, vj));
+        cnt += n_hit;
+      }
+    }
+#endif
+    for (; s < e; ++s) {
       const std::int32_t j = Identity ? s : sorted_[static_cast<std::size_t>(s)];
       const double dx = xi - px[j], dy = yi - py[j], dz = zi - pz[j];
       const double r2 = dx * dx + dy * dy + dz * dz;
