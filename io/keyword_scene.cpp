@@ -13,6 +13,7 @@
 #include <iterator>
 #include <sstream>
 #include <tuple>
+#include <type_traits>
 #include <unordered_map>
 
 #include "engine/error.hpp"
@@ -362,16 +363,20 @@ void Converter::parts() {
     const int sp = scene_part_[ip];
     if (sp < 0) continue;
     MeshSpec& mesh = *s_.parts[static_cast<std::size_t>(sp)].mesh;
-    for (std::size_t e : solids[ip]) {
-      const DeckSolid& el = d_.solids[e];
-      std::array<std::int64_t, 8> c{};
-      for (std::size_t k = 0; k < 8; ++k) {
-        c[k] = el.nodes[k].id;
+    // an element's node ids; each node goes to the first converted part that uses it
+    auto claim = [&](const auto& refs) {
+      std::array<std::int64_t, std::tuple_size_v<std::decay_t<decltype(refs)>>> c{};
+      for (std::size_t k = 0; k < c.size(); ++k) {
+        c[k] = refs[k].id;
         int& o = owner_[node_ix_.at(c[k])];
         if (o < 0) o = sp;
       }
+      return c;
+    };
+    for (std::size_t e : solids[ip]) {
+      const DeckSolid& el = d_.solids[e];
       mesh.hex_ids.push_back(el.id);
-      mesh.hexes.push_back(c);
+      mesh.hexes.push_back(claim(el.nodes));
     }
     if (s_.parts[static_cast<std::size_t>(sp)].shell) {
       for (std::size_t e : shells[ip]) {
@@ -380,14 +385,8 @@ void Converter::parts() {
         if (el.nodes[3].id == el.nodes[2].id)
           fail(el.src, who + ": a triangle (N3 = N4); blunt's shells are quadrilaterals "
                              "(kernels/shell4.hpp)");
-        std::array<std::int64_t, 4> c{};
-        for (std::size_t k = 0; k < 4; ++k) {
-          c[k] = el.nodes[k].id;
-          int& o = owner_[node_ix_.at(c[k])];
-          if (o < 0) o = sp;
-        }
         mesh.quad_ids.push_back(el.id);
-        mesh.quads.push_back(c);
+        mesh.quads.push_back(claim(el.nodes));
       }
     }
     if (rigid_of_part_.count(sp)) {
