@@ -62,8 +62,14 @@ CaseMeasurements measure_case(const HistoryRecorder& h, const ThoraxModel& thora
   std::vector<double> v_uniform;
   const std::vector<double> us = along(h, "sternum_gauge.u", a);
   const std::vector<double> up = along(h, "spine_gauge.u", a);
+  c.chestband = h.column("chestband_gauge.ux") >= 0;
+  const std::vector<double> uc = c.chestband ? along(h, "chestband_gauge.u", a) : us;
   c.deflection.resize(c.t.size());
-  for (std::size_t r = 0; r < c.t.size(); ++r) c.deflection[r] = us[r] - up[r];
+  c.deflection_sternum.resize(c.t.size());
+  for (std::size_t r = 0; r < c.t.size(); ++r) {
+    c.deflection[r] = uc[r] - up[r];
+    c.deflection_sternum[r] = us[r] - up[r];
+  }
   // The history rows are taken at the first cycle at or after each multiple of the history
   // interval, so they are not exactly evenly spaced: the channels are resampled (linearly) on
   // the uniform grid of the same number of points over the same span, which the J211 filter
@@ -78,6 +84,7 @@ CaseMeasurements measure_case(const HistoryRecorder& h, const ThoraxModel& thora
     resample(c.force_contact);
     resample(c.force_ma);
     resample(c.deflection);
+    resample(c.deflection_sternum);
     std::vector<double> vu = v;
     resample(vu);
     for (std::size_t r = 0; r < n; ++r) c.t[r] = t0 + step * static_cast<double>(r);
@@ -93,6 +100,8 @@ CaseMeasurements measure_case(const HistoryRecorder& h, const ThoraxModel& thora
   c.force_peak = measure::peak(c.t, c.force_contact_f);
   c.force_ma_peak = measure::peak(c.t, c.force_ma_f);
   c.deflection_peak = measure::peak(c.t, c.vc.deflection);
+  c.deflection_sternum = measure::cfc_filter(c.t, c.deflection_sternum, c.cfc_deflection);
+  c.deflection_sternum_peak = measure::peak(c.t, c.deflection_sternum);
   c.impulse = measure::impulse(c.t, c.force_contact);
   if (std::abs(v0 - c.v_end) > 0.0)
     c.impulse_error = measure::impulse_error(c.t, c.force_contact, mass, v0 - c.v_end);
@@ -138,12 +147,13 @@ void write_measurements_csv(const CaseMeasurements& c, const std::string& path) 
       << " mm; force CFC " << c.cfc_force << ", deflection CFC " << c.cfc_deflection
       << "; VC = V * D / D0 (scale 1)\n";
     f << "time_ms,force_contact_kN,force_ma_kN,force_contact_cfc1000_kN,force_ma_cfc1000_kN,"
-         "deflection_mm,deflection_cfc180_mm,velocity_mps,vc_mps\n";
+         "deflection_mm,deflection_cfc180_mm,velocity_mps,vc_mps,sternum_deflection_cfc180_mm\n";
     for (std::size_t r = 0; r < c.t.size(); ++r)
-      f << fmt::format("{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n",
+      f << fmt::format("{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n",
                        1e3 * c.t[r], 1e-3 * c.force_contact[r], 1e-3 * c.force_ma[r],
                        1e-3 * c.force_contact_f[r], 1e-3 * c.force_ma_f[r], 1e3 * c.deflection[r],
-                       1e3 * c.vc.deflection[r], c.vc.velocity[r], c.vc.vc[r]);
+                       1e3 * c.vc.deflection[r], c.vc.velocity[r], c.vc.vc[r],
+                       1e3 * c.deflection_sternum[r]);
     if (!f) throw InputError(path + ": cannot write the measurements");
   }
   std::filesystem::rename(tmp, path);
@@ -160,8 +170,13 @@ std::string measurements_markdown(const CaseMeasurements& c) {
                    1e-3 * c.force_peak.value, 1e3 * c.force_peak.time);
   s += fmt::format("| peak force, m·a (CFC {:g}) | {:.3f} kN | {:.3f} ms |\n", c.cfc_force,
                    1e-3 * c.force_ma_peak.value, 1e3 * c.force_ma_peak.time);
-  s += fmt::format("| peak deflection (CFC {:g}) | {:.2f} mm | {:.3f} ms |\n", c.cfc_deflection,
+  s += fmt::format("| peak deflection, {} (CFC {:g}) | {:.2f} mm | {:.3f} ms |\n",
+                   c.chestband ? "chest band" : "sternum", c.cfc_deflection,
                    1e3 * c.deflection_peak.value, 1e3 * c.deflection_peak.time);
+  if (c.chestband)
+    s += fmt::format("| peak deflection, sternum bone (CFC {:g}) | {:.2f} mm | {:.3f} ms |\n",
+                     c.cfc_deflection, 1e3 * c.deflection_sternum_peak.value,
+                     1e3 * c.deflection_sternum_peak.time);
   s += fmt::format("| VCmax (V·D/D0, scale 1) | {:.3f} m/s | {:.3f} ms |\n", c.vc.vc_max,
                    1e3 * c.vc.t_vc_max);
   s += fmt::format("| impulse of the contact force | {:.4f} N·s | |\n", c.impulse);

@@ -41,9 +41,18 @@ struct CaseMeasurements {
   std::vector<double> force_contact;  // N, unfiltered
   std::vector<double> force_ma;       // N, unfiltered
   std::vector<double> force_contact_f, force_ma_f;  // N, CFC 1000
+  // The deflection (bir2004.md): the chest band's, i.e. the skin's anterior surface at the
+  // impact point (chestband_gauge) relative to the spine (spine_gauge) along the impact axis.
+  // Bir et al. measured it with chest bands around the thorax at the impact level, so it
+  // includes the compression of the soft tissue over the sternum; the bone's own deflection
+  // (sternum_gauge relative to the spine) is kept beside it. Histories without a chest-band
+  // gauge (older runs) fall back to the sternum's.
   std::vector<double> deflection;     // m, unfiltered
   measure::VcResult vc;               // filtered deflection, V, C, VC
   measure::Peak force_peak, force_ma_peak, deflection_peak;
+  bool chestband = false;                  // the deflection is the chest band's
+  std::vector<double> deflection_sternum;  // m, CFC 180: the sternum's, relative to the spine
+  measure::Peak deflection_sternum_peak;
   double impulse = 0.0;        // of the contact force, N s
   double impulse_error = 0.0;  // against m (v0 - v_end)
   double energy_error = 0.0;   // the work of the contact force against the impactor's KE loss

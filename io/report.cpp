@@ -120,8 +120,10 @@ std::string validation_report(const std::vector<CaseRun>& runs, const ReportInfo
                    info.date);
   s += "Cases (Bir et al. 2004, J Biomech 37:73-79; shared/reference/bir2004.md): rigid "
        "cylindrical projectiles of 37 mm diameter on the sternum at mid-height, antero-posterior. "
-       "Force: the contact force on the impactor (CFC 1000); deflection: the sternum relative to "
-       "the spine at the impact level (CFC 180); VC = V·D/D0 with D0 the model's external chest "
+       "Force: the contact force on the impactor (CFC 1000); deflection: a chest band's, the "
+       "skin's anterior surface at the impact point relative to the spine (CFC 180; Bir et al. "
+       "measured it with chest bands, so it includes the soft tissue over the sternum), with the "
+       "sternum bone's own deflection beside it; VC = V·D/D0 with D0 the model's external chest "
        "depth there (scale 1).\n\n";
   if (info.corridors.empty())
     s += "**Corridor data not supplied**: the numeric Bir corridors are not available to the "
@@ -134,14 +136,16 @@ std::string validation_report(const std::vector<CaseRun>& runs, const ReportInfo
 
   s += "## Summary\n\n";
   s += "| case | impactor | model | peak force [kN] | at [ms] | peak deflection [mm] | at [ms] "
-       "| VCmax [m/s] | energy error | status |\n|---|---|---|---:|---:|---:|---:|---:|---:|---|\n";
+       "| sternum bone [mm] | VCmax [m/s] | energy error | status |\n"
+       "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---|\n";
   for (const CaseRun& r : runs)
     s += fmt::format("| {} | {:.4g} g, {:.4g} m/s | {} {} | {:.2f} | {:.2f} | {:.1f} | {:.2f} | "
-                     "{:.3f} | {:+.2f} % | {} |\n",
+                     "{:.1f} | {:.3f} | {:+.2f} % | {} |\n",
                      r.name, 1e3 * r.m.mass, r.m.v0, r.variant, r.resolution,
                      1e-3 * r.m.force_peak.value, 1e3 * r.m.force_peak.time,
                      1e3 * r.m.deflection_peak.value, 1e3 * r.m.deflection_peak.time,
-                     r.m.vc.vc_max, 100.0 * r.energy.relative_error,
+                     1e3 * r.m.deflection_sternum_peak.value, r.m.vc.vc_max,
+                     100.0 * r.energy.relative_error,
                      r.failed ? "FAILED: " + r.failure : std::string("completed"));
 
   s += "\n## Cost\n\n";

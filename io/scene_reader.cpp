@@ -20,6 +20,26 @@
 
 namespace blunt {
 
+namespace io_detail {
+
+HourglassParams read_hourglass(Tab& h, const std::string& default_form) {
+  const std::string form = h.str("form", default_form);
+  const double c = h.number("coefficient", 0.1);
+  if (c < 0.0 || c > 0.5) h.fail("coefficient", "must be in [0, 0.5]");
+  HourglassParams out{0.0, 0.0};
+  if (form == "viscous")
+    out = {c, 0.0};
+  else if (form == "stiffness")
+    out = {0.0, c};
+  else if (form != "none")
+    h.fail("form", "unknown hourglass form '" + form + "' (viscous, stiffness, none)");
+  h.finish();
+  return out;
+}
+
+}  // namespace io_detail
+
+
 namespace {
 
 using io_detail::Ctx;
@@ -388,18 +408,7 @@ SceneSpec read_table(const toml::table& root, const std::string& file, const std
         t.fail("material", "unknown material '" + mat + "' (" + names_of(spec.materials) + ")");
       if (t.has("hourglass")) {
         Tab h = t.sub("hourglass");
-        const std::string form = h.str("form", "viscous");
-        const double c = h.number("coefficient", 0.1);
-        if (c < 0.0 || c > 0.5) h.fail("coefficient", "must be in [0, 0.5]");
-        if (form == "viscous")
-          p.hourglass = {c, 0.0};
-        else if (form == "stiffness")
-          p.hourglass = {0.0, c};
-        else if (form == "none")
-          p.hourglass = {0.0, 0.0};
-        else
-          h.fail("form", "unknown hourglass form '" + form + "' (viscous, stiffness, none)");
-        h.finish();
+        p.hourglass = io_detail::read_hourglass(h, "viscous");
       }
       if (t.has("bulk_viscosity") && t.str("element", "hex") != "shell") {
         Tab b = t.sub("bulk_viscosity");

@@ -49,7 +49,8 @@ void homogenised_diameters(double& rib, double& cartilage) {
                             "cartilage diameters come from them)");
 }
 
-void thorax_to_scene(const ThoraxModel& m, const ThoraxImpactor& imp, SceneSpec& spec,
+void thorax_to_scene(const ThoraxModel& m, const ThoraxImpactor& imp, const HourglassParams& hg,
+                     SceneSpec& spec,
                      const std::string& library, const SourceLoc& loc) {
   auto fail = [&](const std::string& msg) { throw InputError(loc.str() + ": " + msg); };
   // materials: the library entries the parts (and the particles) name
@@ -108,6 +109,7 @@ void thorax_to_scene(const ThoraxModel& m, const ThoraxImpactor& imp, SceneSpec&
       ms.hexes.push_back(element(h));
       ms.hex_ids.push_back(hex_id++);
     }
+    if (!tp.hexes.empty()) ps.hourglass = hg;
     if (!tp.quads.empty()) {  // a shell part (the hubyx variant's cortices and spine)
       if (!tp.hexes.empty()) fail("part '" + tp.name + "' has both bricks and shells");
       const MaterialSpec& mat = spec.materials[static_cast<std::size_t>(ps.material)];
@@ -178,8 +180,10 @@ void thorax_to_scene(const ThoraxModel& m, const ThoraxImpactor& imp, SceneSpec&
     return static_cast<int>(spec.node_sets.size()) - 1;
   };
   const ThoraxLandmarks& lm = m.landmarks;
-  int sternum_set = -1, spine_set = -1;
+  int sternum_set = -1, spine_set = -1, chestband_set = -1;
   if (!lm.sternum_nodes.empty()) sternum_set = node_set("sternum_gauge", lm.sternum_nodes);
+  if (!lm.chestband_nodes.empty())
+    chestband_set = node_set("chestband_gauge", lm.chestband_nodes);
   if (!lm.spine_nodes.empty()) spine_set = node_set("spine_gauge", lm.spine_nodes);
   if (!lm.support_nodes.empty()) {
     BoundarySpec bs;
@@ -236,7 +240,7 @@ void thorax_to_scene(const ThoraxModel& m, const ThoraxImpactor& imp, SceneSpec&
     cs.slave_parts = {part_index("skin")};
     cs.loc = loc;
     spec.contacts.push_back(std::move(cs));
-    for (const int set : {sternum_set, spine_set}) {
+    for (const int set : {chestband_set, sternum_set, spine_set}) {
       if (set < 0) continue;
       HistorySpec h;
       h.kind = ProbeKind::Displacement;
@@ -310,6 +314,11 @@ void read_thorax(Tab& t, SceneSpec& spec, const std::string& library) {
   length("skin_thickness", p.skin_thickness);
   length("sternum_length", p.sternum_length);
   p.support = t.str("support", p.support);
+  HourglassParams hg = kThoraxHourglass;
+  if (t.has("hourglass")) {
+    Tab h = t.sub("hourglass");
+    hg = read_hourglass(h, "stiffness");
+  }
   ThoraxImpactor imp;
   if (t.has("impactor")) {
     Tab i = t.sub("impactor");
@@ -336,7 +345,7 @@ void read_thorax(Tab& t, SceneSpec& spec, const std::string& library) {
   } catch (const InputError& e) {
     throw InputError(loc.str() + ": " + e.what());
   }
-  thorax_to_scene(m, imp, spec, library, loc);
+  thorax_to_scene(m, imp, hg, spec, library, loc);
   spec.thorax = std::make_shared<const ThoraxModel>(std::move(m));
 }
 

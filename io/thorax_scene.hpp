@@ -8,6 +8,7 @@
 //   variant = "surhubyx"        # surhubyx | hubyx (scenes/thorax.hpp)
 //   rib_diameter = "13.2 mm"    # surhubyx, optional: default from the homogenisation chain (Eq. 5)
 //   spine_shell_thickness = "2 mm"  # hubyx, optional (the spine's shell tube)
+//   hourglass = { form = "stiffness", coefficient = 0.1 }  # the bricks' (kThoraxHourglass)
 //   ...                         # the anatomical dimensions of ThoraxParams
 //   [thorax.impactor]           # optional: a rigid cylinder on the impact point (Bir cases)
 //   mass = "140 g"
@@ -18,8 +19,9 @@
 // What the conversion adds to the scene (before its own sections, which may refer to them):
 // the library materials the parts use, one part per ThoraxPart (an explicit mesh of bricks, or of
 // shells for the hubyx variant's cortices and spine: shells on a core share its nodes), the ties and
-// contacts of the model, the mediastinum particle set `mediastinum`, node sets `sternum_gauge`,
-// `spine_gauge` (the deflection gauge at the impact level) and, with support = "spine_ends",
+// contacts of the model, the mediastinum particle set `mediastinum`, node sets
+// `chestband_gauge`, `sternum_gauge`, `spine_gauge` (the deflection gauges at the impact level:
+// the skin's surface at the impact point, the sternum, the spine; io/bir_case.hpp) and, with support = "spine_ends",
 // `spine_support` fixed by a boundary condition; with an impactor, the rigid body `impactor`
 // (translation along the impact axis only), its contact with the skin, and the histories of the
 // gauges.
@@ -43,6 +45,14 @@ struct ThoraxImpactor {
   double gap = 0.0;          // m, between its face and the skin at t = 0 (the skin's most
                              // anterior point within the face's footprint)
 };
+
+// The hourglass control of the thorax's brick parts ([thorax] hourglass = { form, coefficient }).
+// Default: the stiffness form, 0.1, for every part. Why not the viscous form (the default of a
+// plain elastic part): in the Bir cases its resistance grows with the hourglass velocity, and at
+// 60 m/s (case C) the viscous form in the muscle layer dissipated 24 J of the projectile's 54 J
+// by 3 ms (the sternum's bending 2.5 J against 0.2 J of internal energy), against 4.8 J with the
+// stiffness form, which stores its energy instead of destroying it (bench/README.md, issue 9).
+inline constexpr HourglassParams kThoraxHourglass{0.0, 0.1};
 
 // The diameters of the resin rib and cartilage sections (m) by the homogenisation chain of
 // scenes/homogenize_surhubyx.toml (io/homogenize.hpp, Eqs. 1-6), next to the material library.
@@ -75,8 +85,9 @@ struct AnthropometryCheck {
 // given densities) against a plausible range for the region.
 std::vector<AnthropometryCheck> anthropometry_checks(const ThoraxModel& m, double total_mass);
 
-// Adds a generated thorax to a scene (see above). Materials come from the library file.
-void thorax_to_scene(const ThoraxModel& m, const ThoraxImpactor& imp, SceneSpec& spec,
-                     const std::string& library, const SourceLoc& loc);
+// Adds a generated thorax to a scene (see above). Materials come from the library file; hg is
+// the brick parts' hourglass control (the shells keep their own default).
+void thorax_to_scene(const ThoraxModel& m, const ThoraxImpactor& imp, const HourglassParams& hg,
+                     SceneSpec& spec, const std::string& library, const SourceLoc& loc);
 
 }  // namespace blunt

@@ -317,4 +317,8 @@ inline toml::table parse_toml(const std::string& text, const std::string& name) 
   }
 }
 
+// An hourglass table, { form = "viscous" | "stiffness" | "none", coefficient = 0.1 } (coefficient
+// in [0, 0.5]): [parts.NAME.hourglass] and [thorax.hourglass] (io/scene_reader.cpp).
+HourglassParams read_hourglass(Tab& h, const std::string& default_form);
+
 }  // namespace blunt::io_detail

@@ -1710,6 +1710,7 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
     const std::int32_t front = R(nth / 4, j_zero, nl + 1), back = R(3 * nth / 4, j_zero, nl + 1);
     const V3 pf = mb.nodes[uz(front)], pb = mb.nodes[uz(back)];
     model.landmarks.impact_point = {0.0, pf[1], pf[2]};
+    model.landmarks.chestband_nodes = {front};
     model.landmarks.impact_axis = {0.0, -1.0, 0.0};
     model.landmarks.chest_depth = pf[1] - pb[1];
     model.landmarks.sternum_length = L_st;

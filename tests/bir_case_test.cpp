@@ -19,6 +19,8 @@ constexpr double kPi = 3.14159265358979323846;
 struct Synthetic {
   double m = 0.14, v0 = 20.0, F0 = 3000.0, T = 2e-3;  // half-sine force F0 sin(pi t / T)
   double A = 0.02, w = kPi / 6e-3;                    // deflection A sin(w t)
+  double A_bone = 0.012;  // the sternum bone's (with a chest band: the soft tissue takes the rest)
+  bool chestband = false;  // a chest-band gauge (deflection A) beside the sternum's (A_bone)
   double D0 = 0.25;
   double dt = 1e-5, t_end = 6e-3;
 };
@@ -31,7 +33,9 @@ HistoryRecorder histories(const Synthetic& s) {
   imp.set = 0;
   imp.label = "impactor";
   h.add_probe(imp);
-  for (const char* name : {"sternum_gauge", "spine_gauge"}) {
+  std::vector<const char*> gauges = {"sternum_gauge", "spine_gauge"};
+  if (s.chestband) gauges.insert(gauges.begin(), "chestband_gauge");
+  for (const char* name : gauges) {
     HistoryProbe p;
     p.kind = ProbeKind::Displacement;
     p.components = {0, 1, 2};
@@ -51,7 +55,8 @@ HistoryRecorder histories(const Synthetic& s) {
     row[col("impactor.Fy")] = f;         // the thorax pushes the impactor back (+y)
     row[col("impactor.ay")] = f / s.m;   // decelerating
     row[col("impactor.vy")] = -(s.v0 - dv);
-    row[col("sternum_gauge.uy")] = -s.A * std::sin(s.w * t);  // pushed back (-y)
+    row[col("sternum_gauge.uy")] = -(s.chestband ? s.A_bone : s.A) * std::sin(s.w * t);  // -y
+    if (s.chestband) row[col("chestband_gauge.uy")] = -s.A * std::sin(s.w * t);
     row[col("spine_gauge.uy")] = 0.0;
   }
   h.restore_rows(std::move(data));
@@ -83,6 +88,24 @@ TEST(BirCase, ClosedFormPeaksImpulseAndVc) {
   EXPECT_NEAR(c.vc.vc_max, vc_max, 0.02 * vc_max);
   EXPECT_NEAR(c.vc.t_vc_max, kPi / 4.0 / s.w, 5e-5);
   EXPECT_EQ(c.corridor_note, "corridor data not supplied");
+}
+
+// With a chest-band gauge the deflection (and VC) is the chest band's, the bone's beside it;
+// without one (older histories) the sternum's alone, as above.
+TEST(BirCase, ChestBandDeflectionWithTheBoneBesideIt) {
+  Synthetic s;
+  s.chestband = true;
+  const CaseMeasurements c = measure_case(histories(s), thorax(s), s.m, s.v0);
+  EXPECT_TRUE(c.chestband);
+  EXPECT_NEAR(c.deflection_peak.value, s.A, 0.01 * s.A);
+  EXPECT_NEAR(c.deflection_sternum_peak.value, s.A_bone, 0.01 * s.A_bone);
+  const double vc_max = s.A * s.A * s.w / (2.0 * s.D0);
+  EXPECT_NEAR(c.vc.vc_max, vc_max, 0.02 * vc_max);
+  EXPECT_NE(measurements_markdown(c).find("sternum bone"), std::string::npos);
+  s.chestband = false;
+  const CaseMeasurements b = measure_case(histories(s), thorax(s), s.m, s.v0);
+  EXPECT_FALSE(b.chestband);
+  EXPECT_NEAR(b.deflection_sternum_peak.value, b.deflection_peak.value, 1e-12);
 }
 
 TEST(BirCase, MissingColumnsAreAnError) {

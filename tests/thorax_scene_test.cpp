@@ -62,13 +62,22 @@ TEST(ThoraxScene, SectionAddsPartsMaterialsInterfacesAndGauges) {
   EXPECT_EQ(contact_penetrations(m, 0).count, 0);
   EXPECT_NEAR(imp.v[1], -20.0, 1e-12);
   // the deflection gauge's node sets
-  bool sternum = false, spine = false;
+  bool sternum = false, spine = false, band = false;
   for (const NodeSet& ns : m.registry.node_sets) {
     if (ns.name == "sternum_gauge") sternum = !ns.nodes.empty();
     if (ns.name == "spine_gauge") spine = !ns.nodes.empty();
+    if (ns.name == "chestband_gauge") {  // one node: the skin's surface at the impact point
+      ASSERT_EQ(ns.nodes.size(), 1u);
+      band = true;
+      const auto i = static_cast<std::size_t>(ns.nodes[0]);
+      EXPECT_NEAR(m.nodes.x[i], lm.impact_point[0], 1e-12);
+      EXPECT_NEAR(m.nodes.y[i], lm.impact_point[1], 1e-12);
+      EXPECT_NEAR(m.nodes.z[i], lm.impact_point[2], 1e-12);
+    }
   }
   EXPECT_TRUE(sternum);
   EXPECT_TRUE(spine);
+  EXPECT_TRUE(band);
 }
 
 // At the default resolution (the coarse model's envelope is too coarse for the lung sizes).
@@ -105,6 +114,29 @@ TEST(ThoraxScene, BadInputNamesTheKey) {
   EXPECT_NE(error_of("rib_diameter = \"3 kg\"").find("rib_diameter"), std::string::npos);
   EXPECT_NE(error_of("[thorax.impactor]\nmass = \"140 g\"").find("speed"), std::string::npos);
   EXPECT_NE(error_of("support = \"glued\"").find("bad.toml"), std::string::npos);
+  EXPECT_NE(error_of("hourglass = { form = \"sticky\" }").find("hourglass.form"),
+            std::string::npos);
+  EXPECT_NE(error_of("hourglass = { coefficient = 0.9 }").find("hourglass.coefficient"),
+            std::string::npos);
+}
+
+// Every brick group of the thorax takes the [thorax] hourglass control: by default the stiffness
+// form at 0.1 (kThoraxHourglass), whatever the material's own default (viscous for the elastic
+// muscle and the resin bones); a given one replaces it.
+TEST(ThoraxScene, HourglassControlOfTheBrickParts) {
+  for (const bool given : {false, true}) {
+    const SceneSpec spec =
+        given ? read_scene_file(kScene, {{"thorax.hourglass",
+                                          "{ form = \"viscous\", coefficient = 0.05 }"}})
+              : read_scene_file(kScene);
+    const BuiltScene s = build_scene(spec);
+    ASSERT_FALSE(s.model.groups.empty());
+    for (const HexGroup& g : s.model.groups) {
+      const std::string& name = s.model.registry.parts[static_cast<std::size_t>(g.part)].name;
+      EXPECT_DOUBLE_EQ(g.control.hourglass.kappa_visc, given ? 0.05 : 0.0) << name;
+      EXPECT_DOUBLE_EQ(g.control.hourglass.kappa_stiff, given ? 0.0 : 0.1) << name;
+    }
+  }
 }
 
 TEST(ThoraxScene, RendersViewsAsPng) {
