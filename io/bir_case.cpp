@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include <fmt/format.h>
 
@@ -37,6 +38,45 @@ std::vector<double> along(const HistoryRecorder& h, const std::string& prefix,
   return out;
 }
 
+// The chest band's depth along the impact axis a at the midline (m, for each history row): the
+// outer convex hull of the band nodes' current positions (x lateral, q = a . p the depth, smaller
+// is more anterior) at x = 0, the smallest q of the chords that span x = 0 (io/bir_case.hpp).
+std::vector<double> chest_band_depth(const HistoryRecorder& h, const ThoraxModel& thorax) {
+  const auto& a = thorax.landmarks.impact_axis;
+  const std::vector<std::int32_t>& band = thorax.landmarks.chestband_nodes;
+  std::vector<std::vector<double>> ux(band.size()), uq(band.size());
+  std::vector<double> x0(band.size()), q0(band.size());
+  for (std::size_t k = 0; k < band.size(); ++k) {
+    const std::string g = "chestband_" + std::to_string(k) + ".u";
+    ux[k] = column(h, g + "x");
+    uq[k] = along(h, g, a);
+    if (band[k] < 0 || static_cast<std::size_t>(band[k]) >= thorax.nodes.size())
+      throw InputError("measurements: chest-band node " + std::to_string(band[k]) +
+                       " is not a node of the thorax");
+    const auto& p = thorax.nodes[static_cast<std::size_t>(band[k])];
+    x0[k] = p[0];
+    q0[k] = a[0] * p[0] + a[1] * p[1] + a[2] * p[2];
+  }
+  std::vector<double> out(h.num_rows());
+  for (std::size_t r = 0; r < out.size(); ++r) {
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < band.size(); ++i) {
+      const double xi = x0[i] + ux[i][r], qi = q0[i] + uq[i][r];
+      if (xi == 0.0) best = std::min(best, qi);
+      if (!(xi < 0.0)) continue;
+      for (std::size_t j = 0; j < band.size(); ++j) {
+        const double xj = x0[j] + ux[j][r], qj = q0[j] + uq[j][r];
+        if (!(xj > 0.0)) continue;
+        best = std::min(best, qi + (qj - qi) * (-xi) / (xj - xi));
+      }
+    }
+    if (!std::isfinite(best))
+      throw InputError("measurements: the chest-band nodes do not span the midline");
+    out[r] = best;
+  }
+  return out;
+}
+
 }  // namespace
 
 CaseMeasurements measure_case(const HistoryRecorder& h, const ThoraxModel& thorax, double mass,
@@ -62,12 +102,13 @@ CaseMeasurements measure_case(const HistoryRecorder& h, const ThoraxModel& thora
   std::vector<double> v_uniform;
   const std::vector<double> us = along(h, "sternum_gauge.u", a);
   const std::vector<double> up = along(h, "spine_gauge.u", a);
-  c.chestband = h.column("chestband_gauge.ux") >= 0;
-  const std::vector<double> uc = c.chestband ? along(h, "chestband_gauge.u", a) : us;
+  const std::vector<std::int32_t>& band = thorax.landmarks.chestband_nodes;
+  c.chestband = !band.empty() && h.column("chestband_0.ux") >= 0;
+  const std::vector<double> uc = c.chestband ? chest_band_depth(h, thorax) : us;
   c.deflection.resize(c.t.size());
   c.deflection_sternum.resize(c.t.size());
   for (std::size_t r = 0; r < c.t.size(); ++r) {
-    c.deflection[r] = uc[r] - up[r];
+    c.deflection[r] = uc[r] - uc.front() - up[r];
     c.deflection_sternum[r] = us[r] - up[r];
   }
   // The history rows are taken at the first cycle at or after each multiple of the history

@@ -180,10 +180,11 @@ void thorax_to_scene(const ThoraxModel& m, const ThoraxImpactor& imp, const Hour
     return static_cast<int>(spec.node_sets.size()) - 1;
   };
   const ThoraxLandmarks& lm = m.landmarks;
-  int sternum_set = -1, spine_set = -1, chestband_set = -1;
+  int sternum_set = -1, spine_set = -1;
   if (!lm.sternum_nodes.empty()) sternum_set = node_set("sternum_gauge", lm.sternum_nodes);
-  if (!lm.chestband_nodes.empty())
-    chestband_set = node_set("chestband_gauge", lm.chestband_nodes);
+  std::vector<int> gauge_sets;  // one per chest-band node (io/bir_case.hpp reads each)
+  for (std::size_t k = 0; k < lm.chestband_nodes.size(); ++k)
+    gauge_sets.push_back(node_set("chestband_" + std::to_string(k), {lm.chestband_nodes[k]}));
   if (!lm.spine_nodes.empty()) spine_set = node_set("spine_gauge", lm.spine_nodes);
   if (!lm.support_nodes.empty()) {
     BoundarySpec bs;
@@ -240,7 +241,9 @@ void thorax_to_scene(const ThoraxModel& m, const ThoraxImpactor& imp, const Hour
     cs.slave_parts = {part_index("skin")};
     cs.loc = loc;
     spec.contacts.push_back(std::move(cs));
-    for (const int set : {chestband_set, sternum_set, spine_set}) {
+    gauge_sets.push_back(sternum_set);
+    gauge_sets.push_back(spine_set);
+    for (const int set : gauge_sets) {
       if (set < 0) continue;
       HistorySpec h;
       h.kind = ProbeKind::Displacement;

@@ -20,8 +20,9 @@
 // the library materials the parts use, one part per ThoraxPart (an explicit mesh of bricks, or of
 // shells for the hubyx variant's cortices and spine: shells on a core share its nodes), the ties and
 // contacts of the model, the mediastinum particle set `mediastinum`, node sets
-// `chestband_gauge`, `sternum_gauge`, `spine_gauge` (the deflection gauges at the impact level:
-// the skin's surface at the impact point, the sternum, the spine; io/bir_case.hpp) and, with support = "spine_ends",
+// `chestband_<k>` (one skin-surface node each, across the midline), `sternum_gauge`,
+// `spine_gauge` (the deflection gauges at the impact level: the chest band, the sternum, the
+// spine; io/bir_case.hpp) and, with support = "spine_ends",
 // `spine_support` fixed by a boundary condition; with an impactor, the rigid body `impactor`
 // (translation along the impact axis only), its contact with the skin, and the histories of the
 // gauges.

@@ -244,9 +244,22 @@ BLUNT_HD inline double sph_sound_speed(const SphMaterialConst& m, double rho, do
 
 // Artificial stress R_i = -eps / rho^2 sigma^+ (Pa m^6/kg^2), sigma^+ = sum_a max(sigma_a, 0) n_a
 // n_a (Newton interpolation of f(x) = max(x, 0) on the eigenvalues; f' = step, f'' = 0).
-BLUNT_HD inline Sym6<double> sph_artificial_stress(const Sym6<double>& sigma, double rho,
+// sigma^+ is positively homogeneous (of degree 1), so it is taken of sigma / s, s = max |sigma_ij|,
+// and scaled back. Why: a particle at rest next to a moving one holds a stress of ~1e-100 Pa
+// whose minors and eigenvalue cubes (1e-300) underflow, and the divided differences of the
+// interpolation became 0/0: a NaN force in the Bir case B at cycle 151.
+BLUNT_HD inline Sym6<double> sph_artificial_stress(const Sym6<double>& sigma_in, double rho,
                                                    double eps) {
-  const double k = -eps / (rho * rho);
+  using blunt::math::max;
+  const double s = max(max(max(sigma_in.xx < 0.0 ? -sigma_in.xx : sigma_in.xx,
+                                   sigma_in.yy < 0.0 ? -sigma_in.yy : sigma_in.yy),
+                               max(sigma_in.zz < 0.0 ? -sigma_in.zz : sigma_in.zz,
+                                   sigma_in.xy < 0.0 ? -sigma_in.xy : sigma_in.xy)),
+                       max(sigma_in.yz < 0.0 ? -sigma_in.yz : sigma_in.yz,
+                           sigma_in.zx < 0.0 ? -sigma_in.zx : sigma_in.zx));
+  if (!(s > 0.0)) return {0, 0, 0, 0, 0, 0};  // (a NaN stress is the caller's error to report)
+  const Sym6<double> sigma = (1.0 / s) * sigma_in;
+  const double k = -eps * s / (rho * rho);
   // why: the eigenvalues (acos, cos) cost ~100 ns; a definite stress (Sylvester's criterion on
   // the leading minors) needs none: all compressive gives 0, all tensile k sigma
   const double m2 = sigma.xx * sigma.yy - sigma.xy * sigma.xy;

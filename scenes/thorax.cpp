@@ -1710,7 +1710,13 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
     const std::int32_t front = R(nth / 4, j_zero, nl + 1), back = R(3 * nth / 4, j_zero, nl + 1);
     const V3 pf = mb.nodes[uz(front)], pb = mb.nodes[uz(back)];
     model.landmarks.impact_point = {0.0, pf[1], pf[2]};
-    model.landmarks.chestband_nodes = {front};
+    for (int i = 0; i < nth; ++i) {
+      const std::int32_t k = R(i, j_zero, nl + 1);
+      const V3& x = mb.nodes[uz(k)];
+      if (x[1] > y_c && std::abs(x[0]) <= 0.030 * s) model.landmarks.chestband_nodes.push_back(k);
+    }
+    std::sort(model.landmarks.chestband_nodes.begin(), model.landmarks.chestband_nodes.end(),
+              [&](std::int32_t a, std::int32_t b) { return mb.nodes[uz(a)][0] < mb.nodes[uz(b)][0]; });
     model.landmarks.impact_axis = {0.0, -1.0, 0.0};
     model.landmarks.chest_depth = pf[1] - pb[1];
     model.landmarks.sternum_length = L_st;

@@ -124,8 +124,9 @@ struct ThoraxLandmarks {
   std::vector<std::int32_t> sternum_nodes;  // the sternum's posterior... anterior nodes near
                                             // mid-height (deflection gauge), into nodes
   std::vector<std::int32_t> spine_nodes;    // the spine's nodes at the same height
-  // the skin's anterior surface node at the impact point: where a chest band's contour crosses
-  // the midline (the deflection gauge of the Bir cases; bir2004.md, io/bir_case.hpp)
+  // a chest band across the midline: the skin's outer surface nodes of the impact-level ring
+  // within 30 mm (scaled) of the midsagittal plane, ordered left to right (the deflection gauge
+  // of the Bir cases; bir2004.md, io/bir_case.hpp)
   std::vector<std::int32_t> chestband_nodes;
   std::vector<std::int32_t> support_nodes;  // fixed by support = "spine_ends" (else empty)
 };

@@ -20,7 +20,10 @@ struct Synthetic {
   double m = 0.14, v0 = 20.0, F0 = 3000.0, T = 2e-3;  // half-sine force F0 sin(pi t / T)
   double A = 0.02, w = kPi / 6e-3;                    // deflection A sin(w t)
   double A_bone = 0.012;  // the sternum bone's (with a chest band: the soft tissue takes the rest)
-  bool chestband = false;  // a chest-band gauge (deflection A) beside the sternum's (A_bone)
+  // a chest band of three skin nodes across the midline (thorax() below): the left one pushed in
+  // by A sin(w t), the right one by A/2 sin(w t), the middle one 3 mm behind their chord (a
+  // dent the band bridges), so the band's contour at the midline moves by 3/4 A sin(w t)
+  bool chestband = false;
   double D0 = 0.25;
   double dt = 1e-5, t_end = 6e-3;
 };
@@ -34,7 +37,7 @@ HistoryRecorder histories(const Synthetic& s) {
   imp.label = "impactor";
   h.add_probe(imp);
   std::vector<const char*> gauges = {"sternum_gauge", "spine_gauge"};
-  if (s.chestband) gauges.insert(gauges.begin(), "chestband_gauge");
+  if (s.chestband) gauges.insert(gauges.begin(), {"chestband_0", "chestband_1", "chestband_2"});
   for (const char* name : gauges) {
     HistoryProbe p;
     p.kind = ProbeKind::Displacement;
@@ -56,7 +59,11 @@ HistoryRecorder histories(const Synthetic& s) {
     row[col("impactor.ay")] = f / s.m;   // decelerating
     row[col("impactor.vy")] = -(s.v0 - dv);
     row[col("sternum_gauge.uy")] = -(s.chestband ? s.A_bone : s.A) * std::sin(s.w * t);  // -y
-    if (s.chestband) row[col("chestband_gauge.uy")] = -s.A * std::sin(s.w * t);
+    if (s.chestband) {
+      row[col("chestband_0.uy")] = -s.A * std::sin(s.w * t);
+      row[col("chestband_1.uy")] = -0.75 * s.A * std::sin(s.w * t);
+      row[col("chestband_2.uy")] = -0.5 * s.A * std::sin(s.w * t);
+    }
     row[col("spine_gauge.uy")] = 0.0;
   }
   h.restore_rows(std::move(data));
@@ -67,6 +74,10 @@ ThoraxModel thorax(const Synthetic& s) {
   ThoraxModel t;
   t.landmarks.impact_axis = {0.0, -1.0, 0.0};
   t.landmarks.chest_depth = s.D0;
+  if (s.chestband) {
+    t.nodes = {{-0.01, 0.1, 0.0}, {0.0, 0.097, 0.0}, {0.01, 0.1, 0.0}};
+    t.landmarks.chestband_nodes = {0, 1, 2};
+  }
   return t;
 }
 
@@ -97,9 +108,10 @@ TEST(BirCase, ChestBandDeflectionWithTheBoneBesideIt) {
   s.chestband = true;
   const CaseMeasurements c = measure_case(histories(s), thorax(s), s.m, s.v0);
   EXPECT_TRUE(c.chestband);
-  EXPECT_NEAR(c.deflection_peak.value, s.A, 0.01 * s.A);
+  const double band = 0.75 * s.A;
+  EXPECT_NEAR(c.deflection_peak.value, band, 0.01 * band);
   EXPECT_NEAR(c.deflection_sternum_peak.value, s.A_bone, 0.01 * s.A_bone);
-  const double vc_max = s.A * s.A * s.w / (2.0 * s.D0);
+  const double vc_max = band * band * s.w / (2.0 * s.D0);
   EXPECT_NEAR(c.vc.vc_max, vc_max, 0.02 * vc_max);
   EXPECT_NE(measurements_markdown(c).find("sternum bone"), std::string::npos);
   s.chestband = false;

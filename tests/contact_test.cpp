@@ -535,7 +535,7 @@ struct OneSegment {
 
 TEST(Contact, EntryDepthBeyondTheApproachIsNotReleasedAsABlast) {
   // k = penalty m_eff / dt^2 = 0.5 * 0.5 g / (1 us)^2; the growth of the penetration a step
-  // may take: 1.5 |v_n| dt + margin / 100
+  // may take: |v_n| dt, what the approach explains (no slack: engine/contact.cpp)
   const double k = 0.5 * 0.5e-3 / 1e-12, tol = 1e-9 * k, um = 1e-6;
   {  // an approach at 10 m/s (10 um per step): resisted from its whole depth
     OneSegment s;
@@ -546,8 +546,8 @@ TEST(Contact, EntryDepthBeyondTheApproachIsNotReleasedAsABlast) {
   {  // at rest, 0.6 mm inside at once (a thick contact reaching over an edge, an uncovered
      // face): no force for the entry depth, only for what comes on top of it
     OneSegment s;
-    EXPECT_NEAR(s.force(0.4e-3, 0.0), k * 1 * um, tol);
-    EXPECT_NEAR(s.force(0.39e-3, -10.0), k * 11 * um, tol);
+    EXPECT_EQ(s.force(0.4e-3, 0.0), 0.0);
+    EXPECT_NEAR(s.force(0.39e-3, -10.0), k * 10 * um, tol);
     // backing out lowers the entry depth; coming back is resisted from there
     EXPECT_EQ(s.force(0.45e-3, 10.0), 0.0);
     EXPECT_NEAR(s.force(0.44e-3, -10.0), k * 10 * um, tol);
@@ -556,7 +556,7 @@ TEST(Contact, EntryDepthBeyondTheApproachIsNotReleasedAsABlast) {
      // only the growth its approach explains is resisted
     OneSegment s;
     EXPECT_NEAR(s.force(0.9995e-3, -1.0), k * 0.5 * um, tol);
-    EXPECT_NEAR(s.force(0.4995e-3, -1.0), k * 3 * um, tol);
+    EXPECT_NEAR(s.force(0.4995e-3, -1.0), k * 1.5 * um, tol);
   }
 }
 

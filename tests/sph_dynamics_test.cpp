@@ -437,6 +437,27 @@ TEST(SphDynamics, ArtificialStressIsThePositivePart) {
   }
 }
 
+// R is positively homogeneous in sigma: a stress scaled down to 1e-105 Pa (a particle at rest
+// beside a moving one; its minors and eigenvalue cubes underflow) gives the scaled result, finite,
+// not NaN; zero gives zero.
+TEST(SphDynamics, ArtificialStressOfTinyStressesScales) {
+  const double rho = 1000.0, eps = 0.3;
+  const Sym6<double> zero = sph_artificial_stress(Sym6<double>{0, 0, 0, 0, 0, 0}, rho, eps);
+  EXPECT_EQ(zero.xx, 0.0);
+  EXPECT_EQ(zero.zx, 0.0);
+  const Sym6<double> mixed{-1.403, -2.841, 2.972, -1.682, 1.219, 1.081};  // of the case-B failure
+  const Sym6<double> ref = sph_artificial_stress(mixed, rho, eps);
+  for (const double f : {1e-105, 1e-150, 1e-200, 1e150}) {
+    const Sym6<double> r = sph_artificial_stress(f * mixed, rho, eps);
+    const double a[6] = {r.xx, r.yy, r.zz, r.xy, r.yz, r.zx};
+    const double b[6] = {ref.xx, ref.yy, ref.zz, ref.xy, ref.yz, ref.zx};
+    for (int k = 0; k < 6; ++k) {
+      ASSERT_TRUE(std::isfinite(a[k])) << f << " " << k;
+      EXPECT_NEAR(a[k] / f, b[k], 1e-12 * std::abs(ref.xx) + 1e-30) << f << " " << k;
+    }
+  }
+}
+
 // Every array of the store, the energies and the time step are identical for 1 and 2 threads,
 // with every option on: non-uniform h, artificial stress, gradient correction, Shepard, cell sort
 // on rebuild (a small skin and a fast velocity field: several rebuilds), fixed particles, small

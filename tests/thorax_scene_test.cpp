@@ -62,22 +62,30 @@ TEST(ThoraxScene, SectionAddsPartsMaterialsInterfacesAndGauges) {
   EXPECT_EQ(contact_penetrations(m, 0).count, 0);
   EXPECT_NEAR(imp.v[1], -20.0, 1e-12);
   // the deflection gauge's node sets
-  bool sternum = false, spine = false, band = false;
+  bool sternum = false, spine = false;
   for (const NodeSet& ns : m.registry.node_sets) {
     if (ns.name == "sternum_gauge") sternum = !ns.nodes.empty();
     if (ns.name == "spine_gauge") spine = !ns.nodes.empty();
-    if (ns.name == "chestband_gauge") {  // one node: the skin's surface at the impact point
-      ASSERT_EQ(ns.nodes.size(), 1u);
-      band = true;
-      const auto i = static_cast<std::size_t>(ns.nodes[0]);
-      EXPECT_NEAR(m.nodes.x[i], lm.impact_point[0], 1e-12);
-      EXPECT_NEAR(m.nodes.y[i], lm.impact_point[1], 1e-12);
-      EXPECT_NEAR(m.nodes.z[i], lm.impact_point[2], 1e-12);
-    }
   }
   EXPECT_TRUE(sternum);
   EXPECT_TRUE(spine);
-  EXPECT_TRUE(band);
+  // the chest band: skin nodes at the impact level, left to right across the midline, one node
+  // set each, the impact point among them
+  const std::vector<std::int32_t>& band = t.landmarks.chestband_nodes;
+  ASSERT_GE(band.size(), 3u);
+  bool centre = false;
+  for (std::size_t k = 0; k < band.size(); ++k) {
+    const auto& p = t.nodes[static_cast<std::size_t>(band[k])];
+    EXPECT_NEAR(p[2], lm.impact_point[2], 1e-12);
+    if (k > 0) {
+      EXPECT_GT(p[0], t.nodes[static_cast<std::size_t>(band[k - 1])][0]);
+    }
+    centre = centre || (std::abs(p[0]) < 1e-9 && std::abs(p[1] - lm.impact_point[1]) < 1e-12);
+    const int set = m.registry.find_node_set("chestband_" + std::to_string(k));
+    ASSERT_GE(set, 0) << k;
+    EXPECT_EQ(m.registry.node_sets[static_cast<std::size_t>(set)].nodes.size(), 1u);
+  }
+  EXPECT_TRUE(centre);
 }
 
 // At the default resolution (the coarse model's envelope is too coarse for the lung sizes).
