@@ -41,7 +41,8 @@ std::vector<double> along(const HistoryRecorder& h, const std::string& prefix,
 // The chest band's depth along the impact axis a at the midline (m, for each history row): the
 // outer convex hull of the band nodes' current positions (x lateral, q = a . p the depth, smaller
 // is more anterior) at x = 0, the smallest q of the chords that span x = 0 (io/bir_case.hpp).
-std::vector<double> chest_band_depth(const HistoryRecorder& h, const ThoraxModel& thorax) {
+std::vector<double> chest_band_depth(const HistoryRecorder& h, const ThoraxModel& thorax,
+                                     double face0) {
   const auto& a = thorax.landmarks.impact_axis;
   const std::vector<std::int32_t>& band = thorax.landmarks.chestband_nodes;
   std::vector<std::vector<double>> ux(band.size()), uq(band.size());
@@ -74,13 +75,18 @@ std::vector<double> chest_band_depth(const HistoryRecorder& h, const ThoraxModel
       throw InputError("measurements: the chest-band nodes do not span the midline");
     out[r] = best;
   }
+  if (std::isfinite(face0)) {  // the band runs under the face: at least as deep as the face
+    const std::vector<double> xi = along(h, "impactor.", a);
+    for (std::size_t r = 0; r < out.size(); ++r)
+      out[r] = std::max(out[r], face0 + xi[r] - xi.front());
+  }
   return out;
 }
 
 }  // namespace
 
 CaseMeasurements measure_case(const HistoryRecorder& h, const ThoraxModel& thorax, double mass,
-                              double v0) {
+                              double v0, double face0) {
   CaseMeasurements c;
   c.mass = mass;
   c.v0 = v0;
@@ -104,7 +110,7 @@ CaseMeasurements measure_case(const HistoryRecorder& h, const ThoraxModel& thora
   const std::vector<double> up = along(h, "spine_gauge.u", a);
   const std::vector<std::int32_t>& band = thorax.landmarks.chestband_nodes;
   c.chestband = !band.empty() && h.column("chestband_0.ux") >= 0;
-  const std::vector<double> uc = c.chestband ? chest_band_depth(h, thorax) : us;
+  const std::vector<double> uc = c.chestband ? chest_band_depth(h, thorax, face0) : us;
   c.deflection.resize(c.t.size());
   c.deflection_sternum.resize(c.t.size());
   for (std::size_t r = 0; r < c.t.size(); ++r) {

@@ -19,6 +19,7 @@
 // the peaks are taken on the filtered channels.
 #pragma once
 
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -47,8 +48,8 @@ struct CaseMeasurements {
   // tensioned strip: it bridges a dent of the skin, so its contour at the midline is the outer
   // convex hull of the skin's section there (the chestband_<k> gauges, the skin's surface nodes
   // of the impact-level ring near the midline, ThoraxLandmarks::chestband_nodes), evaluated on
-  // the impact axis (x = 0 of the body frame): under the flat face of a projectile the face's
-  // own position while in contact. The bone's own deflection (sternum_gauge relative to the
+  // the impact axis (x = 0 of the body frame), and pushed in by the projectile's face where that
+  // lies deeper (the band runs under the face): the face's own position while in contact. The bone's own deflection (sternum_gauge relative to the
   // spine) is kept beside it. Histories without chest-band gauges (older runs) fall back to the
   // sternum's.
   std::vector<double> deflection;     // m, unfiltered
@@ -66,9 +67,11 @@ struct CaseMeasurements {
 };
 
 // Throws InputError when the histories lack the impactor or the gauges (a scene without
-// [thorax.impactor]).
+// [thorax.impactor]). face0: the depth a . x of the impactor's front face at t = 0 (m), which
+// the chest band cannot pass (it lies under the face); NaN: no face taken into account.
 CaseMeasurements measure_case(const HistoryRecorder& h, const ThoraxModel& thorax, double mass,
-                              double v0);
+                              double v0,
+                              double face0 = std::numeric_limits<double>::quiet_NaN());
 
 // Scores the case against the corridor files of `dir` (bir_<case>_<signal>.csv); an empty dir or
 // no files: corridor_note says that corridor data were not supplied.

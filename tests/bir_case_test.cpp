@@ -114,6 +114,20 @@ TEST(BirCase, ChestBandDeflectionWithTheBoneBesideIt) {
   const double vc_max = band * band * s.w / (2.0 * s.D0);
   EXPECT_NEAR(c.vc.vc_max, vc_max, 0.02 * vc_max);
   EXPECT_NE(measurements_markdown(c).find("sternum bone"), std::string::npos);
+  // with the projectile's face, which moves by A sin(w t) (the synthetic impactor does not move:
+  // its track is written here), starting on the band: the band is pushed to the face
+  {
+    HistoryRecorder h = histories(s);
+    const auto yc = static_cast<std::size_t>(h.column("impactor.y"));
+    const auto tc = static_cast<std::size_t>(h.column("time"));
+    std::vector<double> rows;
+    for (std::size_t r = 0; r < h.num_rows(); ++r)
+      for (std::size_t k = 0; k < h.columns().size(); ++k)
+        rows.push_back(k == yc ? -s.A * std::sin(s.w * h.at(r, tc)) : h.at(r, k));
+    h.restore_rows(std::move(rows));
+    const CaseMeasurements f = measure_case(h, thorax(s), s.m, s.v0, -0.1);  // face at y = 0.1
+    EXPECT_NEAR(f.deflection_peak.value, s.A, 0.01 * s.A);
+  }
   s.chestband = false;
   const CaseMeasurements b = measure_case(histories(s), thorax(s), s.m, s.v0);
   EXPECT_FALSE(b.chestband);

@@ -242,13 +242,17 @@ void write_case_outputs(const SceneSpec& spec, const BuiltScene& scene, const Ru
     if (b.name == "impactor") imp = &b;
   if (!imp) return;
   const auto& axis = spec.thorax->landmarks.impact_axis;
-  double v0 = 0.0;
+  double v0 = 0.0, face0 = std::numeric_limits<double>::quiet_NaN();
   for (const RigidSpec& rs : spec.rigid)
-    if (rs.name == "impactor")
+    if (rs.name == "impactor") {
       v0 = rs.velocity[0] * axis[0] + rs.velocity[1] * axis[1] + rs.velocity[2] * axis[2];
+      // its front face, half its length ahead of the centre along the travel
+      face0 = rs.centre[0] * axis[0] + rs.centre[1] * axis[1] + rs.centre[2] * axis[2] +
+              rs.shape.half_length;
+    }
   CaseMeasurements c;
   try {
-    c = measure_case(r.histories, *spec.thorax, imp->mass, v0);
+    c = measure_case(r.histories, *spec.thorax, imp->mass, v0, face0);
     score_case(c, a.corridors);
   } catch (const InputError& e) {  // the run's own outputs are still written
     fmt::print(stderr, "warning: no measurements: {}\n", e.what());
