@@ -617,20 +617,20 @@ void surface_contact_chunk(Model& m, SurfaceContact& c, std::uint32_t begin, std
     }
     const Vec3<double> vrel = slave_v(m, c.particle_slaves, s) - vm;
     const double vn = dot(vrel, best.normal);
-    // The entry depth: in one step a slave's penetration cannot grow by more than its
-    // approach, |v_n| dt_prev. (No slack beyond it: with 1.5 |v_n| dt_prev plus a hundredth of
-    // the margin, every slow entry of a particle was resisted from a depth its motion had not
-    // paid for, and the mediastinum's particles, rattling against the walls of the cavity, drew
-    // 52 J from that in the 10 ms of Bir case B (E_contact -66 J against the impactor's 112 J);
-    // without it, +0.2 J. The cost is a spring that may start from a slightly smaller depth when
-    // the master moves faster than its interpolated velocity says: dissipative.) A larger jump
-    // was not caused by its motion: a thick contact (a particle's radius) reaching over the edge
-    // of a small segment, a move to another part's face lying deeper, a face uncovered by
-    // erosion. The excess becomes the slave's entry depth, which the spring does not resist: it acts on the
-    // penetration beyond it (its force starts from zero, as with LS-DYNA's IGNORE option), and
-    // the depth shrinks as the slave backs out. A spring loaded at once with the whole jump
-    // would release it as a blast (a 1.3 mm entry of a particle on a rib edge gave its light
-    // nodes 250 m/s in one step; a 3.8 mm jump to the sternum, 99 J).
+    // The entry depth: in one step a slave's penetration cannot grow by more than its approach,
+    // |v_n| dt_prev. (No slack beyond it: with 1.5 |v_n| dt_prev plus a hundredth of the margin,
+    // every slow entry of a particle was resisted from a depth its motion had not paid for, and the
+    // mediastinum's particles, rattling against the walls of the cavity, drew 52 J from that in the
+    // 10 ms of Bir case B (E_contact -66 J against the impactor's 112 J); without it, +0.2 J. The
+    // cost is a spring that may start from a slightly smaller depth when the master moves faster
+    // than its interpolated velocity says: dissipative.) A larger jump was not caused by its
+    // motion: a thick contact (a particle's radius) reaching over the edge of a small segment, a
+    // move to another part's face lying deeper, a face uncovered by erosion. The excess becomes the
+    // slave's entry depth, which the spring does not resist: it acts on the penetration beyond it
+    // (its force starts from zero, as with LS-DYNA's IGNORE option), and the depth shrinks as the
+    // slave backs out. A spring loaded at once with the whole jump would release it as a blast (a
+    // 1.3 mm entry of a particle on a rib edge gave its light nodes 250 m/s in one step; a 3.8 mm
+    // jump to the sternum, 99 J).
     const double pen = c.thickness - best.gap;
     const double grow = std::max(-vn, 0.0) * dt_prev;
     double pen0 = prev >= 0 ? c.hit_pen0[k] + std::max(0.0, pen - c.hit_pen[k] - grow)

@@ -42,16 +42,16 @@ struct CaseMeasurements {
   std::vector<double> force_contact;  // N, unfiltered
   std::vector<double> force_ma;       // N, unfiltered
   std::vector<double> force_contact_f, force_ma_f;  // N, CFC 1000
-  // The deflection (bir2004.md): the chest band's, relative to the spine (spine_gauge) along
-  // the impact axis. Bir et al. measured it with chest bands around the thorax at the impact
-  // level, so it includes the compression of the soft tissue over the sternum. A band is a
-  // tensioned strip: it bridges a dent of the skin, so its contour at the midline is the outer
-  // convex hull of the skin's section there (the chestband_<k> gauges, the skin's surface nodes
-  // of the impact-level ring near the midline, ThoraxLandmarks::chestband_nodes), evaluated on
-  // the impact axis (x = 0 of the body frame), and pushed in by the projectile's face where that
-  // lies deeper (the band runs under the face): the face's own position while in contact. The bone's own deflection (sternum_gauge relative to the
-  // spine) is kept beside it. Histories without chest-band gauges (older runs) fall back to the
-  // sternum's.
+  // The deflection (bir2004.md): the chest band's, relative to the spine (spine_gauge) along the
+  // impact axis. Bir et al. measured it with chest bands around the thorax at the impact level, so
+  // it includes the compression of the soft tissue over the sternum. A band is a tensioned strip:
+  // it bridges a dent of the skin, so its contour at the midline is the outer convex hull of the
+  // skin's section there (the chestband_<k> gauges, the skin's surface nodes of the impact-level
+  // ring near the midline, ThoraxLandmarks::chestband_nodes), evaluated on the impact axis (x = 0
+  // of the body frame), and pushed in by the projectile's face where that lies deeper (the band
+  // runs under the face): the face's own position while in contact. The bone's own deflection
+  // (sternum_gauge relative to the spine) is kept beside it. Histories without chest-band gauges
+  // (older runs) fall back to the sternum's.
   std::vector<double> deflection;     // m, unfiltered
   measure::VcResult vc;               // filtered deflection, V, C, VC
   measure::Peak force_peak, force_ma_peak, deflection_peak;

@@ -250,13 +250,10 @@ BLUNT_HD inline double sph_sound_speed(const SphMaterialConst& m, double rho, do
 // interpolation became 0/0: a NaN force in the Bir case B at cycle 151.
 BLUNT_HD inline Sym6<double> sph_artificial_stress(const Sym6<double>& sigma_in, double rho,
                                                    double eps) {
-  using blunt::math::max;
-  const double s = max(max(max(sigma_in.xx < 0.0 ? -sigma_in.xx : sigma_in.xx,
-                                   sigma_in.yy < 0.0 ? -sigma_in.yy : sigma_in.yy),
-                               max(sigma_in.zz < 0.0 ? -sigma_in.zz : sigma_in.zz,
-                                   sigma_in.xy < 0.0 ? -sigma_in.xy : sigma_in.xy)),
-                       max(sigma_in.yz < 0.0 ? -sigma_in.yz : sigma_in.yz,
-                           sigma_in.zx < 0.0 ? -sigma_in.zx : sigma_in.zx));
+  double s = 0.0;
+  for (const double v : {sigma_in.xx, sigma_in.yy, sigma_in.zz, sigma_in.xy, sigma_in.yz,
+                         sigma_in.zx})
+    s = blunt::math::max(s, v < 0.0 ? -v : v);
   if (!(s > 0.0)) return {0, 0, 0, 0, 0, 0};  // (a NaN stress is the caller's error to report)
   const Sym6<double> sigma = (1.0 / s) * sigma_in;
   const double k = -eps * s / (rho * rho);

@@ -1715,8 +1715,10 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
       const V3& x = mb.nodes[uz(k)];
       if (x[1] > y_c && std::abs(x[0]) <= 0.030 * s) model.landmarks.chestband_nodes.push_back(k);
     }
-    std::sort(model.landmarks.chestband_nodes.begin(), model.landmarks.chestband_nodes.end(),
-              [&](std::int32_t a, std::int32_t b) { return mb.nodes[uz(a)][0] < mb.nodes[uz(b)][0]; });
+    std::vector<std::int32_t>& band = model.landmarks.chestband_nodes;
+    std::sort(band.begin(), band.end(), [&](std::int32_t a, std::int32_t b) {
+      return mb.nodes[uz(a)][0] < mb.nodes[uz(b)][0];
+    });
     model.landmarks.impact_axis = {0.0, -1.0, 0.0};
     model.landmarks.chest_depth = pf[1] - pb[1];
     model.landmarks.sternum_length = L_st;
