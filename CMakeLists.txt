@@ -67,7 +67,7 @@ add_library(blunt_engine STATIC
 add_library(blunt::engine ALIAS blunt_engine)
 # GCC 12 warns inside its own AVX-512 headers (_mm512_undefined_*); silence it where xsimd is used.
 set(BLUNT_SIMD_WARNING_FIXES -Wno-uninitialized -Wno-maybe-uninitialized)
-set_source_files_properties(engine/passes.cpp PROPERTIES COMPILE_OPTIONS "${BLUNT_SIMD_WARNING_FIXES}")
+set_source_files_properties(engine/passes.cpp engine/contact.cpp PROPERTIES COMPILE_OPTIONS "${BLUNT_SIMD_WARNING_FIXES}")
 target_link_libraries(blunt_engine PUBLIC blunt::kernels blunt_options PRIVATE TBB::tbb xsimd)
 
 # scenes: model builders (structured blocks, test specimens).

@@ -7,6 +7,7 @@
 #include <map>
 #include <variant>
 
+#include "engine/simd.hpp"
 #include "kernels/hex8.hpp"
 #include "kernels/quad_projection.hpp"
 
@@ -382,18 +383,24 @@ void surface_contact_search(Model& m, SurfaceContact& c, Executor* exec, int pas
   c.hit_f.resize(3 * c.slaves.size());
   c.hit_pen.resize(c.slaves.size());
   c.hit_pen0.resize(c.slaves.size());
+  c.hit_power.resize(c.slaves.size());
   c.cand_segs_stale = true;
+  c.drift = 0.0;  // the reference positions are the current ones
   ++c.searches;
 }
 
 bool surface_contact_update_search(Model& m, SurfaceContact& c, Executor* exec, int pass) {
   if (c.segment_cap.size() != c.segments.size()) surface_contact_mass_caps(m, c);
+  // (not in a checkpoint: each cycle's chunks write it before the scatter reads it)
+  if (c.hit_power.size() != c.slaves.size()) c.hit_power.assign(c.slaves.size(), 0.0);
   if (c.searches == 0) {
     surface_contact_search(m, c, exec, pass);
     return true;
   }
-  // has a node (or particle slave) moved more than half the margin since the last search?
-  // (chunks in parallel, each setting only its own flag)
+  // has a node (or particle slave) moved more than half the margin since the last search? Not
+  // when the solver's bound on the nodes' displacement says no (particles have no such bound);
+  // else the exact check, chunks in parallel, each setting only its own flag
+  if (!c.particle_slaves && c.drift < 0.5 * c.margin * (1.0 - 1e-9)) return false;
   const NodeStore& n = m.nodes;
   const double lim2 = 0.25 * c.margin * c.margin;
   const std::size_t ni = c.involved.size(), np = c.slave_ref.size() / 3;
@@ -455,106 +462,202 @@ namespace {
 constexpr std::size_t kPlaneSize = 8;  // values per segment in SurfaceContact::seg_plane
 }  // namespace
 
-void surface_contact_planes(const Model& m, SurfaceContact& c, Executor* exec, int pass) {
-  if (c.cand_segs_stale) {  // a new search: the candidate segments, ascending
-    c.seg_mark.assign(c.segments.size(), 0);
-    for (std::int32_t q : c.cand) c.seg_mark[static_cast<std::size_t>(q)] = 1;
-    c.cand_segs.clear();
-    for (std::size_t s = 0; s < c.segments.size(); ++s)
-      if (c.seg_mark[s] != 0) c.cand_segs.push_back(static_cast<std::int32_t>(s));
-    c.seg_plane.resize(kPlaneSize * c.segments.size());
-    c.cand_segs_stale = false;
-  }
+void surface_contact_planes_prepare(SurfaceContact& c) {
+  if (!c.cand_segs_stale) return;
+  // a new search: the candidate segments, ascending
+  c.seg_mark.assign(c.segments.size(), 0);
+  for (std::int32_t q : c.cand) c.seg_mark[static_cast<std::size_t>(q)] = 1;
+  c.cand_segs.clear();
+  for (std::size_t s = 0; s < c.segments.size(); ++s)
+    if (c.seg_mark[s] != 0) c.cand_segs.push_back(static_cast<std::int32_t>(s));
+  c.seg_plane.resize(kPlaneSize * c.segments.size());
+  c.cand_segs_stale = false;
+}
+
+void surface_contact_planes_range(const Model& m, SurfaceContact& c, std::size_t b,
+                                  std::size_t e) {
   const NodeStore& n = m.nodes;
-  run_chunks(exec, pass, c.cand_segs.size(), kSearchChunk, [&](std::size_t b, std::size_t e) {
-    for (std::size_t i = b; i < e; ++i) {
-      const auto seg = static_cast<std::size_t>(c.cand_segs[i]);
-      double* pl = c.seg_plane.data() + kPlaneSize * seg;
-      bool alive = true;
-      if (!c.segment_elements.empty()) {
-        const ElementRef& er = c.segment_elements[seg];
-        if (er.group >= 0) {
-          const HexGroup& g = m.groups[static_cast<std::size_t>(er.group)];
-          alive = g.alive_state < 0 ||
-                  g.state(g.alive_state, static_cast<std::size_t>(er.index)) != 0.0;
-        } else {
-          alive = m.shells[static_cast<std::size_t>(-er.group - 1)].alive(
-              static_cast<std::size_t>(er.index));
-        }
+  for (std::size_t i = b; i < e; ++i) {
+    const auto seg = static_cast<std::size_t>(c.cand_segs[i]);
+    double* pl = c.seg_plane.data() + kPlaneSize * seg;
+    bool alive = true;
+    if (!c.segment_elements.empty()) {
+      const ElementRef& er = c.segment_elements[seg];
+      if (er.group >= 0) {
+        const HexGroup& g = m.groups[static_cast<std::size_t>(er.group)];
+        alive = g.alive_state < 0 ||
+                g.state(g.alive_state, static_cast<std::size_t>(er.index)) != 0.0;
+      } else {
+        alive = m.shells[static_cast<std::size_t>(-er.group - 1)].alive(
+            static_cast<std::size_t>(er.index));
       }
-      const auto& q = c.segments[seg];
-      const Vec3<double> x[4] = {node_x(n, q[0]), node_x(n, q[1]), node_x(n, q[2]),
-                                 node_x(n, q[3])};
-      const Vec3<double> nd = cross(x[2] - x[0], x[3] - x[1]);
-      const double len = std::sqrt(dot(nd, nd));
-      Vec3<double> u{0, 0, 0}, ctr{0, 0, 0};
-      // a degenerate face (zero diagonals' normal) is never rejected: an infinite warp
-      double warp = std::numeric_limits<double>::infinity();
-      if (len > 0.0) {
-        u = (1.0 / len) * nd;
-        ctr = 0.25 * (x[0] + x[1] + x[2] + x[3]);
-        warp = std::abs(dot(x[0] - ctr, u)) + std::abs(dot(x[1] - ctr, u));
-      }
-      pl[0] = ctr.x;
-      pl[1] = ctr.y;
-      pl[2] = ctr.z;
-      pl[3] = u.x;
-      pl[4] = u.y;
-      pl[5] = u.z;
-      pl[6] = alive ? warp : -1.0;  // negative: eroded
-      pl[7] = c.segment_offset.empty() ? 0.0 : c.segment_offset[seg];
     }
+    const auto& q = c.segments[seg];
+    const Vec3<double> x[4] = {node_x(n, q[0]), node_x(n, q[1]), node_x(n, q[2]), node_x(n, q[3])};
+    const Vec3<double> nd = cross(x[2] - x[0], x[3] - x[1]);
+    const double len = std::sqrt(dot(nd, nd));
+    Vec3<double> u{0, 0, 0}, ctr{0, 0, 0};
+    // a degenerate face (zero diagonals' normal) is never rejected: an infinite warp
+    double warp = std::numeric_limits<double>::infinity();
+    if (len > 0.0) {
+      u = (1.0 / len) * nd;
+      ctr = 0.25 * (x[0] + x[1] + x[2] + x[3]);
+      warp = std::abs(dot(x[0] - ctr, u)) + std::abs(dot(x[1] - ctr, u));
+    }
+    pl[0] = ctr.x;
+    pl[1] = ctr.y;
+    pl[2] = ctr.z;
+    pl[3] = u.x;
+    pl[4] = u.y;
+    pl[5] = u.z;
+    pl[6] = alive ? warp : -1.0;  // negative: eroded
+    pl[7] = c.segment_offset.empty() ? 0.0 : c.segment_offset[seg];
+  }
+}
+
+void surface_contact_planes(const Model& m, SurfaceContact& c, Executor* exec, int pass) {
+  surface_contact_planes_prepare(c);
+  run_chunks(exec, pass, c.cand_segs.size(), kPlaneChunk, [&](std::size_t b, std::size_t e) {
+    surface_contact_planes_range(m, c, b, e);
   });
 }
 
 namespace {
-// The segment slave k of contact c touches at the current positions (-1: none) and the closest
-// point on it; prev is the segment of the last cycle (-1: none).
-std::int32_t select_segment(const Model& m, const SurfaceContact& c, std::size_t k,
-                            std::int32_t prev, QuadProjection& best) {
-  const NodeStore& n = m.nodes;
-  // how far behind a face a slave may be and still count: nodes, the thickness and two margins
-  // (a node pushed through in one step); particles, their radius (part of the thickness) behind
-  // the face at most: a particle as large as a thin part (coarse SPH against 13 mm cartilage)
-  // would otherwise take the part's far face, which lies within two margins, and be pulled
-  // through it
-  const double reach = c.particle_slaves ? c.thickness : c.thickness + 2.0 * c.margin;
-  const Vec3<double> p = slave_x(m, c, k);
-  std::int32_t best_seg = -1;
-  bool best_shallow = false;
-  for (std::int32_t j = c.cand_ptr[k]; j < c.cand_ptr[k + 1]; ++j) {
-    const auto seg = static_cast<std::size_t>(c.cand[static_cast<std::size_t>(j)]);
-    // cheap rejection first, on the segment's plane (surface_contact_planes): the distance to
-    // the plane through the centroid with the normal of the diagonals, widened by the face's
-    // warp (its nodes' spread about that plane)
-    const double* pl = c.seg_plane.data() + kPlaneSize * seg;
+// The narrow phase projects the slaves' candidate segments kProjBatch at a time, one pair
+// (slave, segment) per lane (kernels/quad_projection.hpp): a projection is a chain of dependent
+// divisions, so lanes run the pairs side by side, and pairs of several slaves fill the lanes.
+// Each lane gives the scalar projection's bits, and a lone pair takes the scalar path, so the
+// results do not depend on how pairs are grouped.
+constexpr std::size_t kProjBatch = simd::kLanes > 1 ? simd::kLanes : 1;
+
+// Candidate pairs that passed the plane test, and their projections (field-major).
+struct PairBlock {
+  static constexpr std::size_t kCap = 16 * kProjBatch;
+  enum Field { kXi, kEta, kW0, kPx = kW0 + 4, kNx = kPx + 3, kGap = kNx + 3, kDist, kFields };
+  std::size_t count = 0;
+  alignas(64) std::int32_t seg[kCap];
+  alignas(64) double p[3][kCap];  // the slave's position
+  alignas(64) double v[kFields][kCap];
+  QuadProjection projection(std::size_t l) const {
+    QuadProjection o;
+    o.xi = v[kXi][l];
+    o.eta = v[kEta][l];
+    for (std::size_t a = 0; a < 4; ++a) o.w[a] = v[kW0 + a][l];
+    o.point = {v[kPx][l], v[kPx + 1][l], v[kPx + 2][l]};
+    o.normal = {v[kNx][l], v[kNx + 1][l], v[kNx + 2][l]};
+    o.gap = v[kGap][l];
+    o.distance = v[kDist][l];
+    return o;
+  }
+};
+
+template <class T>
+void store_projection(const QuadProjectionLanes<T>& r, PairBlock& out, std::size_t l) {
+  const T* f[PairBlock::kFields] = {&r.xi,       &r.eta,      &r.w[0],     &r.w[1],     &r.w[2],
+                                    &r.w[3],     &r.point.x,  &r.point.y,  &r.point.z,  &r.normal.x,
+                                    &r.normal.y, &r.normal.z, &r.gap,      &r.distance};
+  for (std::size_t k = 0; k < PairBlock::kFields; ++k) simd::store(&out.v[k][l], *f[k]);
+}
+
+// Projects every pair of the block.
+void project_pairs(const NodeStore& n, const SurfaceContact& c, PairBlock& pb) {
+  std::size_t l0 = 0;
+#if BLUNT_ENABLE_SIMD
+  using simd::Batch;
+  constexpr std::size_t L = simd::kLanes;
+  for (; l0 + 1 < pb.count; l0 += L) {  // two pairs or more left
+    const std::size_t live = std::min(L, pb.count - l0);
+    alignas(64) std::int32_t idx[4][L];
+    for (std::size_t l = 0; l < L; ++l) {  // idle lanes repeat the first pair
+      const std::size_t e = l0 + (l < live ? l : 0);
+      const auto& q = c.segments[static_cast<std::size_t>(pb.seg[e])];
+      for (std::size_t a = 0; a < 4; ++a) idx[a][l] = q[a];
+      if (l >= live)
+        for (std::size_t d = 0; d < 3; ++d) pb.p[d][l0 + l] = pb.p[d][l0];
+    }
+    Vec3<Batch> x[4];
+    for (std::size_t a = 0; a < 4; ++a)
+      x[a] = {simd::gather_batch(n.x.data(), idx[a]), simd::gather_batch(n.y.data(), idx[a]),
+              simd::gather_batch(n.z.data(), idx[a])};
+    const Vec3<Batch> p{Batch::load_aligned(&pb.p[0][l0]), Batch::load_aligned(&pb.p[1][l0]),
+                        Batch::load_aligned(&pb.p[2][l0])};
+    store_projection(project_on_quad_lanes<Batch>(x, p), pb, l0);
+  }
+#endif
+  for (; l0 < pb.count; ++l0) {
+    const auto& q = c.segments[static_cast<std::size_t>(pb.seg[l0])];
+    const Vec3<double> x[4] = {node_x(n, q[0]), node_x(n, q[1]), node_x(n, q[2]), node_x(n, q[3])};
+    const Vec3<double> p{pb.p[0][l0], pb.p[1][l0], pb.p[2][l0]};
+    store_projection(project_on_quad_lanes<double>(x, p), pb, l0);
+  }
+}
+
+// how far behind a face a slave may be and still count: nodes, the thickness and two margins
+// (a node pushed through in one step); particles, their radius (part of the thickness) behind
+// the face at most: a particle as large as a thin part (coarse SPH against 13 mm cartilage)
+// would otherwise take the part's far face, which lies within two margins, and be pulled
+// through it
+double contact_reach(const SurfaceContact& c) {
+  return c.particle_slaves ? c.thickness : c.thickness + 2.0 * c.margin;
+}
+
+// The cheap rejection, on the segments' planes (surface_contact_planes): the candidates
+// cand[from, to) of a slave at p that lie within reach of their segment's plane join the block
+// (which has room for them).
+void plane_test(const SurfaceContact& c, std::int32_t from, std::int32_t to, const Vec3<double>& p,
+                PairBlock& pb) {
+  const double reach = contact_reach(c);
+  for (std::int32_t j = from; j < to; ++j) {
+    const std::int32_t seg = c.cand[static_cast<std::size_t>(j)];
+    // the distance to the plane through the centroid with the normal of the diagonals, widened
+    // by the face's warp (its nodes' spread about that plane)
+    const double* pl = c.seg_plane.data() + kPlaneSize * static_cast<std::size_t>(seg);
     const double warp = pl[6];
     if (warp < 0.0) continue;  // an eroded element has left the surface
     // a shell's face lies `off` from its mid-surface (the segment); a slave counts against the
     // face of the side it is on only (not through the mid-surface)
     const double off = pl[7];
     const double reach_seg = off > 0.0 ? std::min(reach, off) : reach;
-    {
-      const Vec3<double> ctr{pl[0], pl[1], pl[2]}, u{pl[3], pl[4], pl[5]};
-      const double d = dot(p - ctr, u) - off;
-      if (d - warp >= c.thickness || d + warp <= -reach_seg) continue;
-    }
-    const auto& q = c.segments[seg];
-    const Vec3<double> x[4] = {node_x(n, q[0]), node_x(n, q[1]), node_x(n, q[2]), node_x(n, q[3])};
-    QuadProjection pr = project_on_quad(x, p);
+    const Vec3<double> ctr{pl[0], pl[1], pl[2]}, u{pl[3], pl[4], pl[5]};
+    const double d = dot(p - ctr, u) - off;
+    if (d - warp >= c.thickness || d + warp <= -reach_seg) continue;
+    pb.seg[pb.count] = seg;
+    pb.p[0][pb.count] = p.x;
+    pb.p[1][pb.count] = p.y;
+    pb.p[2][pb.count] = p.z;
+    ++pb.count;
+  }
+}
+
+// The running choice of a slave's segment over its projected candidates.
+struct SegmentChoice {
+  std::int32_t seg = -1;
+  bool shallow = false;
+  QuadProjection best;
+};
+
+// Takes the projected pairs [from, to) of the block (one slave's, in its candidates' order) into
+// the choice; prev is the slave's segment of the last cycle (-1: none).
+void choose_segment(const SurfaceContact& c, std::int32_t prev, const PairBlock& pb,
+                    std::size_t from, std::size_t to, SegmentChoice& ch) {
+  const double reach = contact_reach(c);
+  for (std::size_t h = from; h < to; ++h) {
+    const auto seg = static_cast<std::size_t>(pb.seg[h]);
+    const double gap = pb.v[PairBlock::kGap][h], dist = pb.v[PairBlock::kDist][h];
+    const double off = c.seg_plane[kPlaneSize * seg + 7];
+    const double reach_seg = off > 0.0 ? std::min(reach, off) : reach;
     // A segment counts where the node projects into it (the closest point is the foot of the
-    // normal) with the gap within the thickness but not beyond the reach. Just outside the segment
-    // (a lateral offset up to a quarter of the margin, an eighth of the mean edge) it still counts
-    // once the node is through the face's plane (g < 0): nodes on the outer edge of a master
-    // surface, as in matching meshes, then keep their contact while the parts bulge instead of
-    // flickering on and off (which fed energy in); within the thickness only inside, or the side
-    // faces next to an edge would push nodes sideways.
-    const double lateral2 = pr.distance * pr.distance - pr.gap * pr.gap;
-    const bool inside = pr.distance <= std::abs(pr.gap) * (1.0 + 1e-9) + 1e-12 * c.margin;
+    // normal) with the gap within the thickness but not beyond the reach. Just outside the
+    // segment (a lateral offset up to a quarter of the margin, an eighth of the mean edge) it
+    // still counts once the node is through the face's plane (g < 0): nodes on the outer edge
+    // of a master surface, as in matching meshes, then keep their contact while the parts bulge
+    // instead of flickering on and off (which fed energy in); within the thickness only inside,
+    // or the side faces next to an edge would push nodes sideways.
+    const double lateral2 = dist * dist - gap * gap;
+    const bool inside = dist <= std::abs(gap) * (1.0 + 1e-9) + 1e-12 * c.margin;
     const bool near = lateral2 <= 0.0625 * c.margin * c.margin;
-    pr.gap -= off;  // from here on, the gap to the face
-    if (!((inside && pr.gap < c.thickness) || (near && pr.gap < 0.0)) || !(pr.gap > -reach_seg))
-      continue;
+    const double g = gap - off;  // the gap to the face
+    if (!((inside && g < c.thickness) || (near && g < 0.0)) || !(g > -reach_seg)) continue;
     // Just outside, only the segment it was on in the last cycle: a node that slides over the
     // edge keeps its contact, but one that arrives under a convex corner (below the bottom
     // face of an impactor, next to the side face whose plane it is behind) is not pushed
@@ -566,17 +669,72 @@ std::int32_t select_segment(const Model& m, const SurfaceContact& c, std::size_t
     // Deeper candidates only when there is no shallow one, and then the shallowest: for a
     // thin master (an impactor's plate) the side faces across the body lie that deep behind
     // the node that has just come through the bottom face.
-    const bool shallow = pr.gap > c.thickness - 0.25 * c.margin;
-    const bool better =
-        best_seg < 0 || (shallow && !best_shallow) ||
-        (shallow == best_shallow && (shallow ? pr.gap < best.gap : pr.gap > best.gap));
+    const bool shallow = g > c.thickness - 0.25 * c.margin;
+    const bool better = ch.seg < 0 || (shallow && !ch.shallow) ||
+                        (shallow == ch.shallow && (shallow ? g < ch.best.gap : g > ch.best.gap));
     if (better) {
-      best = pr;
-      best_seg = static_cast<std::int32_t>(seg);
-      best_shallow = shallow;
+      ch.best = pb.projection(h);
+      ch.best.gap = g;
+      ch.seg = static_cast<std::int32_t>(seg);
+      ch.shallow = shallow;
     }
   }
-  return best_seg;
+}
+
+// The segment slave k of contact c touches at the current positions (-1: none) and the closest
+// point on it; prev is the segment of the last cycle (-1: none). Any number of candidates: they
+// are taken a block at a time.
+std::int32_t select_segment(const Model& m, const SurfaceContact& c, std::size_t k,
+                            std::int32_t prev, QuadProjection& best) {
+  const Vec3<double> p = slave_x(m, c, k);
+  SegmentChoice ch;
+  PairBlock pb;
+  for (std::int32_t j = c.cand_ptr[k]; j < c.cand_ptr[k + 1];) {
+    const std::int32_t to = std::min(c.cand_ptr[k + 1], j + static_cast<std::int32_t>(PairBlock::kCap));
+    pb.count = 0;
+    plane_test(c, j, to, p, pb);
+    project_pairs(m.nodes, c, pb);
+    choose_segment(c, prev, pb, 0, pb.count, ch);
+    j = to;
+  }
+  best = ch.best;
+  return ch.seg;
+}
+
+// The segments of the slaves c.active[begin, end) (at most kSurfaceChunk) into seg and best:
+// their candidates that pass the plane test are projected together, a block at a time.
+void select_segments(const Model& m, const SurfaceContact& c, std::uint32_t begin,
+                     std::uint32_t end, std::int32_t* seg, QuadProjection* best) {
+  PairBlock pb;
+  std::size_t start[kSurfaceChunk + 1];
+  std::uint32_t pending = begin;  // the first slave whose pairs are in the block
+  auto flush = [&](std::uint32_t upto) {
+    project_pairs(m.nodes, c, pb);
+    for (std::uint32_t j = pending; j < upto; ++j) {
+      SegmentChoice ch;
+      const auto k = static_cast<std::size_t>(c.active[j]);
+      choose_segment(c, c.hit[k], pb, start[j - begin], start[j - begin + 1], ch);
+      seg[j - begin] = ch.seg;
+      best[j - begin] = ch.best;
+    }
+    pb.count = 0;
+    pending = upto;
+  };
+  for (std::uint32_t j = begin; j < end; ++j) {
+    const auto k = static_cast<std::size_t>(c.active[j]);
+    const std::int32_t from = c.cand_ptr[k], to = c.cand_ptr[k + 1];
+    const auto ncand = static_cast<std::size_t>(to - from);
+    if (pb.count + ncand > PairBlock::kCap) flush(j);
+    if (ncand > PairBlock::kCap) {  // a slave with more candidates than a block: on its own
+      seg[j - begin] = select_segment(m, c, k, c.hit[k], best[j - begin]);
+      pending = j + 1;
+      continue;
+    }
+    start[j - begin] = pb.count;
+    plane_test(c, from, to, slave_x(m, c, k), pb);
+    start[j - begin + 1] = pb.count;
+  }
+  flush(end);
 }
 }  // namespace
 
@@ -584,7 +742,11 @@ void surface_contact_chunk(Model& m, SurfaceContact& c, std::uint32_t begin, std
                            double dt_k, double dt_prev) {
   const NodeStore& n = m.nodes;
   const double inv_dt2 = 1.0 / (dt_k * dt_k);
+  std::int32_t sel[kSurfaceChunk];
+  QuadProjection sel_best[kSurfaceChunk];
   for (std::uint32_t j = begin; j < end; ++j) {
+    if ((j - begin) % kSurfaceChunk == 0)  // the segments of the next kSurfaceChunk slaves
+      select_segments(m, c, j, std::min(j + kSurfaceChunk, end), sel, sel_best);
     const auto k = static_cast<std::size_t>(c.active[j]);
     const std::int32_t prev = c.hit[k];
     c.hit[k] = -1;
@@ -592,8 +754,8 @@ void surface_contact_chunk(Model& m, SurfaceContact& c, std::uint32_t begin, std
     if (c.friction > 0.0)
       for (std::size_t d = 0; d < 3; ++d) std::swap(ft[d], c.ft[3 * k + d]);
     const std::int32_t s = c.slaves[k];
-    QuadProjection best;
-    const std::int32_t best_seg = select_segment(m, c, k, prev, best);
+    const std::int32_t best_seg = sel[(j - begin) % kSurfaceChunk];
+    const QuadProjection& best = sel_best[(j - begin) % kSurfaceChunk];
     if (best_seg < 0) continue;
     const auto& q = c.segments[static_cast<std::size_t>(best_seg)];
     Vec3<double> vm{0, 0, 0};
@@ -653,10 +815,13 @@ void surface_contact_chunk(Model& m, SurfaceContact& c, std::uint32_t begin, std
     c.hit_f[3 * k] = f.x;
     c.hit_f[3 * k + 1] = f.y;
     c.hit_f[3 * k + 2] = f.z;
+    // the power of the pair: f on the slave, -N_a f on the segment's nodes
+    c.hit_power[k] = dot(f, vrel);
   }
 }
 
-std::int32_t surface_contact_scatter(Model& m, const SurfaceContact& c, double& max_pen) {
+std::int32_t surface_contact_scatter(Model& m, const SurfaceContact& c, double& max_pen,
+                                     double& power) {
   NodeStore& n = m.nodes;
   std::int32_t active = 0;
   for (const std::int32_t ka : c.active) {  // ascending; the others have no hit
@@ -664,6 +829,7 @@ std::int32_t surface_contact_scatter(Model& m, const SurfaceContact& c, double& 
     if (c.hit[k] < 0) continue;
     ++active;
     max_pen = std::max(max_pen, c.hit_pen[k]);
+    power += c.hit_power[k];
     const double f[3] = {c.hit_f[3 * k], c.hit_f[3 * k + 1], c.hit_f[3 * k + 2]};
     add_slave_force(m, c.particle_slaves, c.slaves[k], {f[0], f[1], f[2]});
     const auto& q = c.segments[static_cast<std::size_t>(c.hit[k])];
@@ -856,13 +1022,15 @@ void contact_chunk(Model& m, const ContactChunk& ch, double dt_k, double dt_prev
     const double mass = slave_mass(m, c.particle_slaves, j);
     const double stiff = c.penalty * mass * inv_dt2;
     // approach velocity (v_{n-1/2}, relative to the body): damped only while closing
-    const Vec3<double> vrel = slave_v(m, c.particle_slaves, j) - vb;
+    const Vec3<double> vs = slave_v(m, c.particle_slaves, j);
+    const Vec3<double> vrel = vs - vb;
     const double vn = dot(vrel, nrm);
     const double damp = c.damping > 0.0 ? c.damping * 2.0 * std::sqrt(stiff * mass) : 0.0;
     const double fn = stiff * (-g) - damp * std::min(vn, 0.0);
     Vec3<double> f = fn * nrm;
     if (ft) f = f + friction_force(ft, nrm, vrel, stiff, dt_prev, c.friction, fn);
     add_slave_force(m, c.particle_slaves, j, f);
+    r.power += dot(f, vs);  // the slave's share; the body's is rigid_bodies_integrate's
     r.force[0] += f.x;
     r.force[1] += f.y;
     r.force[2] += f.z;
@@ -871,13 +1039,28 @@ void contact_chunk(Model& m, const ContactChunk& ch, double dt_k, double dt_prev
   }
 }
 
-double contact_work_after(const Model& m, const std::vector<std::int32_t>& nodes, double dt_next) {
-  const NodeStore& n = m.nodes;
+double contact_work_after(Model& m, const std::vector<std::int32_t>& nodes, double dt_next,
+                          Executor* exec, int pass) {
+  NodeStore& n = m.nodes;
+  // fixed chunks, summed in order: the same bits on any number of threads
+  constexpr std::size_t kChunk = 2048;
+  const std::size_t nc = (nodes.size() + kChunk - 1) / kChunk;
+  double part[64];
+  std::vector<double> part_big(nc > 64 ? nc : 0);
+  double* parts = nc > 64 ? part_big.data() : part;
+  run_chunks(exec, pass, nodes.size(), kChunk, [&](std::size_t b, std::size_t e) {
+    double w = 0.0;
+    for (std::size_t k = b; k < e; ++k) {
+      const auto i = static_cast<std::size_t>(nodes[k]);
+      const double fx = n.fcx[i], fy = n.fcy[i], fz = n.fcz[i];
+      if (fx == 0.0 && fy == 0.0 && fz == 0.0) continue;  // off contact: most of the surface
+      w += fx * n.vx[i] + fy * n.vy[i] + fz * n.vz[i];
+      n.fcx[i] = n.fcy[i] = n.fcz[i] = 0.0;  // used: zero again for the next contact pass
+    }
+    parts[b / kChunk] = w;
+  });
   double w = 0.0;
-  for (std::int32_t j : nodes) {
-    const auto i = static_cast<std::size_t>(j);
-    w += n.fcx[i] * n.vx[i] + n.fcy[i] * n.vy[i] + n.fcz[i] * n.vz[i];
-  }
+  for (std::size_t c = 0; c < nc; ++c) w += parts[c];
   return 0.5 * dt_next * w;
 }
 

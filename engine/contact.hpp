@@ -36,6 +36,7 @@ struct ContactChunkResult {
   double force[3] = {0, 0, 0};  // sum of the forces on the slave nodes, N
   std::int32_t active = 0;      // nodes in contact
   double max_penetration = 0.0; // m, the deepest -g
+  double power = 0.0;           // sum of f . v over the slaves (v_{n-1/2}), W
 };
 
 inline constexpr std::uint32_t kContactChunk = 512;
@@ -108,14 +109,23 @@ bool surface_contact_update_search(Model& m, SurfaceContact& c, Executor* exec =
 // surface_contact_chunk in every cycle.
 void surface_contact_planes(const Model& m, SurfaceContact& c, Executor* exec = nullptr,
                             int pass = -1);
+// The same in two steps, for a caller that runs the planes of several contacts in one parallel
+// pass: prepare (serial: the candidate segments after a new search), then the planes of
+// c.cand_segs[begin, end) in chunks of kPlaneChunk.
+inline constexpr std::size_t kPlaneChunk = 256;
+void surface_contact_planes_prepare(SurfaceContact& c);
+void surface_contact_planes_range(const Model& m, SurfaceContact& c, std::size_t begin,
+                                  std::size_t end);
 // Narrow phase of the active slaves c.active[begin, end) (those with candidates), on the planes
 // of surface_contact_planes().
 inline constexpr std::uint32_t kSurfaceChunk = 64;
 inline constexpr std::size_t kSearchChunk = 1024;  // slaves, segments or nodes per search task
 void surface_contact_chunk(Model& m, SurfaceContact& c, std::uint32_t begin, std::uint32_t end,
                            double dt_k, double dt_prev);
-// Adds the chunk results to NodeStore::fc (serial, slave order); returns the active count.
-std::int32_t surface_contact_scatter(Model& m, const SurfaceContact& c, double& max_pen);
+// Adds the chunk results to NodeStore::fc (serial, slave order); returns the active count, and
+// adds the pairs' power f . (v_slave - v_point) (at v_{n-1/2}, W) to `power`.
+std::int32_t surface_contact_scatter(Model& m, const SurfaceContact& c, double& max_pen,
+                                     double& power);
 
 // ---- tied interfaces ----
 // Builds a tie: each slave node within `tolerance` of a master segment is bonded at its closest
@@ -142,7 +152,10 @@ void clear_contact_forces(Model& m, const std::vector<std::int32_t>& nodes);
 void contact_chunk(Model& m, const ContactChunk& c, double dt_k, double dt_prev,
                    ContactChunkResult& r);
 
-// The work of the slave nodes' contact forces over [t_n, t_{n+1/2}] (after the nodal update).
-double contact_work_after(const Model& m, const std::vector<std::int32_t>& nodes, double dt_next);
+// The work of the nodes' contact forces over [t_n, t_{n+1/2}] (after the nodal update); zeroes
+// the forces, which the next cycle's contact passes accumulate again.
+// Fixed chunks of nodes, in parallel through exec when given, summed in chunk order.
+double contact_work_after(Model& m, const std::vector<std::int32_t>& nodes, double dt_next,
+                          Executor* exec = nullptr, int pass = -1);
 
 }  // namespace blunt

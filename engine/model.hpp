@@ -10,6 +10,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <utility>
 #include <variant>
@@ -287,6 +288,11 @@ struct SurfaceContact {
   std::vector<double> ref;                   // their positions at the last search (3 each)
   std::vector<double> slave_ref;             // particle slaves' positions then (3 each)
   std::int64_t searches = 0;
+  // A bound on any node's displacement since the last search (m), summed by the solver from the
+  // largest nodal speed of each step: below half the margin no node can have moved enough to need
+  // a new search, and the exact check is skipped (the same decisions, less work). Infinite:
+  // unknown (before the first search, after a restart), so the exact check runs.
+  double drift = std::numeric_limits<double>::infinity();
   // search buffers, kept between searches so that a search in the time loop allocates nothing
   // once they have grown to size
   std::vector<std::array<double, 6>> boxes;
@@ -301,6 +307,7 @@ struct SurfaceContact {
   std::vector<double> hit_f;      // force on the slave, 3 per slave, N
   std::vector<double> hit_pen;    // penetration beyond the thickness (thickness - gap), m
   std::vector<double> hit_pen0;   // entry depth, not resisted (engine/contact.cpp), m
+  std::vector<double> hit_power;  // f . (v_slave - v_point) at v_{n-1/2}, W (this cycle's only)
 };
 
 // A tied interface: slave nodes bonded to master segments at their initial projection

@@ -318,7 +318,7 @@ void node_integrate_chunk(Model& m, std::size_t chunk, double dt_prev, double dt
   const std::size_t e = std::min(b + Model::kNodeChunk, n.size());
   const double dt_mid = 0.5 * (dt_prev + dt_next);
   const double inv_dt_mid = 1.0 / dt_mid;
-  double ke = 0.0, wb = 0.0, wa = 0.0;
+  double ke = 0.0, wb = 0.0, wa = 0.0, s2 = 0.0;
   for (std::size_t i = b; i < e; ++i) {
     const double mass = n.mass[i];
     const double v0[3] = {n.vx[i], n.vy[i], n.vz[i]};
@@ -349,6 +349,7 @@ void node_integrate_chunk(Model& m, std::size_t chunk, double dt_prev, double dt
     ke += 0.25 * mass *
           (v0[0] * v0[0] + v0[1] * v0[1] + v0[2] * v0[2] + v1[0] * v1[0] + v1[1] * v1[1] +
            v1[2] * v1[2]);
+    s2 = std::max(s2, v1[0] * v1[0] + v1[1] * v1[1] + v1[2] * v1[2]);
     n.vx[i] = v1[0];
     n.vy[i] = v1[1];
     n.vz[i] = v1[2];
@@ -359,6 +360,7 @@ void node_integrate_chunk(Model& m, std::size_t chunk, double dt_prev, double dt
   r.kinetic = ke;
   r.w_before = wb;
   r.w_after = wa;
+  r.speed2 = s2;
 }
 
 }  // namespace blunt

@@ -40,6 +40,7 @@ struct NodeChunkResult {
   double kinetic = 0.0;   // J, at t_n: 1/4 m (|v_{n-1/2}|^2 + |v_{n+1/2}|^2)
   double w_before = 0.0;  // J, reaction work over [t_{n-1/2}, t_n]
   double w_after = 0.0;   // J, reaction work over [t_n, t_{n+1/2}]
+  double speed2 = 0.0;    // (m/s)^2, the largest |v_{n+1/2}|^2 (nodes of rigid parts left out)
 };
 
 // Element pass over one chunk. dt is t_n - t_{n-1}, the interval the velocities act over.

@@ -108,6 +108,25 @@ Solver::Solver(Model& model, Executor& exec, const SolverOptions& options)
       if (c == 0 || contact_chunks_[c].contact != contact_chunks_[c - 1].contact)
         contact_first_.push_back(c);
     contact_first_.push_back(contact_chunks_.size());
+    // the bound on the nodes' displacement between searches (SurfaceContact::drift): a rigid
+    // part's nodes' largest distance from its centre; the ties' largest sum of |weights| (a chain
+    // of ties multiplies them)
+    rigid_reach_.assign(model_.rigid_bodies.size(), 0.0);
+    for (std::size_t b = 0; b < model_.rigid_bodies.size(); ++b) {
+      const std::vector<double>& r0 = model_.rigid_bodies[b].r0;
+      for (std::size_t k = 0; k + 2 < r0.size(); k += 3)
+        rigid_reach_[b] = std::max(rigid_reach_[b], std::sqrt(r0[k] * r0[k] + r0[k + 1] * r0[k + 1] +
+                                                              r0[k + 2] * r0[k + 2]));
+    }
+    for (const TiedInterface& t : model_.ties) {
+      double f = 1.0;
+      for (const auto& w : t.weights)
+        f = std::max(f, std::abs(w[0]) + std::abs(w[1]) + std::abs(w[2]) + std::abs(w[3]));
+      tie_factor_ *= f;
+    }
+    // the contact forces are zero when a contact pass begins: each cycle's work sums zero them
+    // once used (contact_work_after); here for a model that a former solver left otherwise
+    clear_contact_forces(model_, contact_nodes_);
   }
 }
 
@@ -126,13 +145,8 @@ void Solver::contact_pass() {
     serial += std::chrono::duration<double>(t1 - t0).count();
     t0 = t1;
   };
-  clear_contact_forces(model_, contact_nodes_);
-  if (particle_contact_) {
-    std::fill(model_.pcx.begin(), model_.pcx.end(), 0.0);
-    std::fill(model_.pcy.begin(), model_.pcy.end(), 0.0);
-    std::fill(model_.pcz.begin(), model_.pcz.end(), 0.0);
-  }
-  lap();
+  // (NodeStore::fc and Model::pc are zero here: contact_work_after, particle_contact_work)
+  double power = 0.0;  // of the contact forces at v_{n-1/2}, summed over the pairs in fixed order
   // one contact after another: two contacts may share a node, a contact's chunks never do
   // (the task bodies capture only `this`: a std::function of one pointer does not allocate)
   for (std::size_t k = 0; k + 1 < contact_first_.size(); ++k) {
@@ -152,33 +166,53 @@ void Solver::contact_pass() {
     for (int d = 0; d < 3; ++d) body.force[static_cast<std::size_t>(d)] -= r.force[d];
     contact_active_ += r.active;
     contact_pen_ = std::max(contact_pen_, r.max_penetration);
+    power += r.power;
   }
-  // node-to-segment contacts: search when needed, narrow phase in parallel, serial scatter
-  for (SurfaceContact& sc : model_.surface_contacts) {
+  // node-to-segment contacts: search when needed; then the planes and the narrow phase of all
+  // the contacts, each in one parallel pass (a contact writes only its own records; one pass
+  // instead of one per contact saves the fork/joins and balances the chunks); serial scatter
+  std::vector<SurfaceContact>& scs = model_.surface_contacts;
+  for (SurfaceContact& sc : scs)
     surface_contact_update_search(model_, sc, &exec_, pass_search_);  // timed as contact.search
+  if (!scs.empty()) {
     t0 = std::chrono::steady_clock::now();
-    surface_contact_planes(model_, sc, &exec_, pass_surface_);
-    cur_surface_ = &sc;
-    const std::size_t chunks = (sc.active.size() + kSurfaceChunk - 1) / kSurfaceChunk;
-    exec_.run(pass_surface_, chunks, [this](std::size_t c) {
-      const auto na = static_cast<std::uint32_t>(cur_surface_->active.size());
-      const auto b = static_cast<std::uint32_t>(c) * kSurfaceChunk;
-      surface_contact_chunk(model_, *cur_surface_, b, std::min(b + kSurfaceChunk, na), dt_contact_,
-                            dt_prev_);
+    surface_tasks_.clear();
+    for (std::size_t k = 0; k < scs.size(); ++k) {
+      surface_contact_planes_prepare(scs[k]);
+      const std::size_t n = scs[k].cand_segs.size();
+      for (std::size_t b = 0; b < n; b += kPlaneChunk)
+        surface_tasks_.push_back({static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(b),
+                                  static_cast<std::uint32_t>(std::min(b + kPlaneChunk, n))});
+    }
+    lap();
+    exec_.run(pass_surface_, surface_tasks_.size(), [this](std::size_t t) {
+      const SurfaceTask& tk = surface_tasks_[t];
+      surface_contact_planes_range(model_, model_.surface_contacts[tk.contact], tk.begin, tk.end);
     });
     t0 = std::chrono::steady_clock::now();
-    contact_active_ += surface_contact_scatter(model_, sc, contact_pen_);
+    surface_tasks_.clear();
+    for (std::size_t k = 0; k < scs.size(); ++k) {
+      const auto na = static_cast<std::uint32_t>(scs[k].active.size());
+      for (std::uint32_t b = 0; b < na; b += kSurfaceChunk)
+        surface_tasks_.push_back({static_cast<std::uint32_t>(k), b, std::min(b + kSurfaceChunk, na)});
+    }
+    lap();
+    exec_.run(pass_surface_, surface_tasks_.size(), [this](std::size_t t) {
+      const SurfaceTask& tk = surface_tasks_[t];
+      surface_contact_chunk(model_, model_.surface_contacts[tk.contact], tk.begin, tk.end,
+                            dt_contact_, dt_prev_);
+    });
+    t0 = std::chrono::steady_clock::now();
+    for (SurfaceContact& sc : scs)
+      contact_active_ += surface_contact_scatter(model_, sc, contact_pen_, power);
     lap();
   }
   t0 = std::chrono::steady_clock::now();
-  // the contact forces' work over [t_{n-1/2}, t_n] (v_{n-1/2} is still in the store)
-  const NodeStore& n = model_.nodes;
-  double w = 0.0;
-  for (std::int32_t j : contact_nodes_) {
-    const auto i = static_cast<std::size_t>(j);
-    w += n.fcx[i] * n.vx[i] + n.fcy[i] * n.vy[i] + n.fcz[i] * n.vz[i];
-  }
-  wc_before_ = 0.5 * dt_prev_ * w;
+  // the contact forces' work over [t_{n-1/2}, t_n] (v_{n-1/2}): the sum of f . v over the nodes
+  // and particles, taken pair by pair (a pair's f on the slave and -N_a f on its segment's
+  // nodes, or a rigid contact's f on its slave; the rigid body's share is
+  // rigid_bodies_integrate's), which needs no pass over the nodes
+  wc_before_ = 0.5 * dt_prev_ * power;
   if (particle_contact_) {  // the particles' contact forces join their SPH forces
     ParticleStore& ps = model_.particles;
     for (std::size_t i = 0; i < ps.size(); ++i) {
@@ -186,17 +220,18 @@ void Solver::contact_pass() {
       ps.fy[i] += model_.pcy[i];
       ps.fz[i] += model_.pcz[i];
     }
-    wc_before_ += particle_contact_work(dt_prev_);
   }
   lap();
   exec_.add_time(pass_contact_serial_, serial);
 }
 
-double Solver::particle_contact_work(double dt) const {
+double Solver::particle_contact_work_after(double dt) {
   const ParticleStore& ps = model_.particles;
   double w = 0.0;
-  for (std::size_t i = 0; i < ps.size(); ++i)
+  for (std::size_t i = 0; i < ps.size(); ++i) {
     w += model_.pcx[i] * ps.vx[i] + model_.pcy[i] * ps.vy[i] + model_.pcz[i] * ps.vz[i];
+    model_.pcx[i] = model_.pcy[i] = model_.pcz[i] = 0.0;  // used: zero for the next pass
+  }
   return 0.5 * dt * w;
 }
 
@@ -354,19 +389,42 @@ void Solver::step() {
       rot_integrate_chunk(model_, c, dt_prev_, dt_next_, rot_results_[c]);
     });
   if (sph_) sph_->integrate(exec_, dt_prev_, dt_next_);
-  double ke = 0.0, wb = 0.0, wa = 0.0;
+  double ke = 0.0, wb = 0.0, wa = 0.0, s2 = 0.0;
   for (const NodeChunkResult& r : node_results_) {  // why: fixed-order sum
     ke += r.kinetic;
     wb += r.w_before;
     wa += r.w_after;
+    s2 = std::max(s2, r.speed2);
   }
   for (const RotChunkResult& r : rot_results_) ke += r.kinetic;
   double wcb = wc_before_, wca = 0.0;
   if (!model_.rigid_bodies.empty())  // before the ties: a rigid part may hold tie masters
     rigid_bodies_integrate(model_, dt_prev_, dt_next_, ke, wcb, wca);
   if (!model_.ties.empty()) tie_gather(model_, true);
-  if (pass_contact_ >= 0) wca += contact_work_after(model_, contact_nodes_, dt_next_);
-  if (particle_contact_) wca += particle_contact_work(dt_next_);
+  if (!model_.surface_contacts.empty()) {
+    // no node moved more than dt v_max in this step: the nodes' own speeds, a rigid part's
+    // |v| + |w| r_max, a tied slave's masters' weighted (SurfaceContact::drift)
+    double vmax = std::sqrt(s2);
+    for (std::size_t b = 0; b < model_.rigid_bodies.size(); ++b) {
+      const RigidBody& rb = model_.rigid_bodies[b];
+      if (rb.nodes.empty()) continue;
+      const double v = std::sqrt(rb.v[0] * rb.v[0] + rb.v[1] * rb.v[1] + rb.v[2] * rb.v[2]);
+      const double w = std::sqrt(rb.omega[0] * rb.omega[0] + rb.omega[1] * rb.omega[1] +
+                                 rb.omega[2] * rb.omega[2]);
+      vmax = std::max(vmax, v + w * rigid_reach_[b]);
+    }
+    const double d = dt_next_ * vmax * tie_factor_;
+    for (SurfaceContact& sc : model_.surface_contacts) sc.drift += d;
+  }
+  if (pass_contact_ >= 0) {  // timed as contact.serial (the particles' part is serial)
+    wca += contact_work_after(model_, contact_nodes_, dt_next_, &exec_, pass_contact_serial_);
+    if (particle_contact_) {
+      const auto t0 = std::chrono::steady_clock::now();
+      wca += particle_contact_work_after(dt_next_);
+      exec_.add_time(pass_contact_serial_,
+                     std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+  }
   wc_n_ = wc_acc_ + wcb;
   wc_acc_ += wcb + wca;
   if (!std::isfinite(ke)) {

@@ -151,7 +151,12 @@ class Solver {
   double dt_contact_ = 0.0;  // s, the step of the penalty stiffness (engine/contact.hpp)
   double contact_dt_factor_ = 1.0;  // time-step reduction for the contact springs
   std::size_t cur_first_ = 0;               // the contact being run (task bodies read it)
-  SurfaceContact* cur_surface_ = nullptr;
+  struct SurfaceTask {  // a chunk of one node-to-segment contact's planes or slaves
+    std::uint32_t contact, begin, end;
+  };
+  std::vector<SurfaceTask> surface_tasks_;
+  std::vector<double> rigid_reach_;  // per rigid body: its nodes' largest |r0|, m
+  double tie_factor_ = 1.0;          // the ties' largest sums of |weights|, multiplied
   std::int32_t contact_active_ = 0;
   double contact_pen_ = 0.0;
   double w_acc_ = 0.0;      // reaction work up to t_{n-1/2}
@@ -161,7 +166,8 @@ class Solver {
   double e0_ = 0.0;
   std::unique_ptr<SphSystem> sph_;
   bool particle_contact_ = false;  // a contact has particle slaves (Model::pcx, ...)
-  double particle_contact_work(double dt) const;  // dt/2 sum pc . v over the particles
+  // dt/2 sum pc . v over the particles (after the update); zeroes pc for the next contact pass
+  double particle_contact_work_after(double dt);
 };
 
 // Applies the prescribed-velocity conditions' dof masks and their t = 0 values to the nodes

@@ -98,12 +98,20 @@ CaseMeasurements measure_case(const HistoryRecorder& h, const ThoraxModel& thora
   c.t = column(h, "time");
   if (c.t.size() < 3) throw InputError("measurements: fewer than 3 history rows");
   c.force_contact = along(h, "impactor.F", a);
-  c.force_ma = along(h, "impactor.a", a);
-  for (std::size_t r = 0; r < c.t.size(); ++r) {
-    c.force_contact[r] = -c.force_contact[r];
-    c.force_ma[r] = -mass * c.force_ma[r];
-  }
+  for (double& f : c.force_contact) f = -f;
   const std::vector<double> v = along(h, "impactor.v", a);
+  {  // m (v_{r-1} - v_{r+1}) / (t_{r+1} - t_{r-1}), one-sided at the ends (bir_case.hpp)
+    const std::size_t n = c.t.size();
+    c.force_ma.resize(n);
+    for (std::size_t r = 0; r < n; ++r) {
+      const std::size_t lo = r > 0 ? r - 1 : 0, hi = r + 1 < n ? r + 1 : n - 1;
+      const double span = c.t[hi] - c.t[lo];
+      if (!(span > 0.0))
+        throw InputError("measurements: history rows " + std::to_string(lo) + " and " +
+                         std::to_string(hi) + " have the same time");
+      c.force_ma[r] = mass * (v[lo] - v[hi]) / span;
+    }
+  }
   c.v_end = v.back();
   std::vector<double> v_uniform;
   const std::vector<double> us = along(h, "sternum_gauge.u", a);
@@ -144,8 +152,8 @@ CaseMeasurements measure_case(const HistoryRecorder& h, const ThoraxModel& thora
   c.force_contact_f = measure::cfc_filter(c.t, c.force_contact, c.cfc_force);
   c.force_ma_f = measure::cfc_filter(c.t, c.force_ma, c.cfc_force);
   c.vc = measure::viscous_criterion(c.t, c.deflection, c.D0, c.cfc_deflection, 1.0);
-  c.force_peak = measure::peak(c.t, c.force_contact_f);
-  c.force_ma_peak = measure::peak(c.t, c.force_ma_f);
+  c.force_peak = measure::peak(c.t, c.force_ma_f);
+  c.force_contact_peak = measure::peak(c.t, c.force_contact_f);
   c.deflection_peak = measure::peak(c.t, c.vc.deflection);
   c.deflection_sternum = measure::cfc_filter(c.t, c.deflection_sternum, c.cfc_deflection);
   c.deflection_sternum_peak = measure::peak(c.t, c.deflection_sternum);
@@ -171,7 +179,7 @@ void score_case(CaseMeasurements& c, const std::string& dir) {
   }
   std::string used;
   if (set.force) {
-    c.force_score = corridor::score(*set.force, c.t, c.force_contact_f);
+    c.force_score = corridor::score(*set.force, c.t, c.force_ma_f);
     used += set.force->path + " (" + set.force->provenance + ") ";
   }
   if (set.deflection) {
@@ -213,10 +221,11 @@ std::string measurements_markdown(const CaseMeasurements& c) {
                    1e3 * c.mass, c.v0,
                    c.case_id.empty() ? "" : " (Bir 2004 case " + c.case_id + ")", 1e3 * c.D0);
   s += "| measurement | value | time |\n|---|---:|---:|\n";
-  s += fmt::format("| peak force, contact (CFC {:g}) | {:.3f} kN | {:.3f} ms |\n", c.cfc_force,
-                   1e-3 * c.force_peak.value, 1e3 * c.force_peak.time);
-  s += fmt::format("| peak force, m·a (CFC {:g}) | {:.3f} kN | {:.3f} ms |\n", c.cfc_force,
-                   1e-3 * c.force_ma_peak.value, 1e3 * c.force_ma_peak.time);
+  s += fmt::format("| peak force, impactor m·Δv/Δt (CFC {:g}) | {:.3f} kN | {:.3f} ms |\n",
+                   c.cfc_force, 1e-3 * c.force_peak.value, 1e3 * c.force_peak.time);
+  s += fmt::format("| peak force, sampled contact force (CFC {:g}) | {:.3f} kN | {:.3f} ms |\n",
+                   c.cfc_force, 1e-3 * c.force_contact_peak.value,
+                   1e3 * c.force_contact_peak.time);
   s += fmt::format("| peak deflection, {} (CFC {:g}) | {:.2f} mm | {:.3f} ms |\n",
                    c.chestband ? "chest band" : "sternum", c.cfc_deflection,
                    1e3 * c.deflection_peak.value, 1e3 * c.deflection_peak.time);
@@ -229,8 +238,10 @@ std::string measurements_markdown(const CaseMeasurements& c) {
   s += fmt::format("| impulse of the contact force | {:.4f} N·s | |\n", c.impulse);
   s += fmt::format("| impactor speed at the end | {:.3f} m/s | {:.3f} ms |\n\n", c.v_end,
                    1e3 * c.t.back());
-  s += fmt::format("Checks: impulse against m·Δv {:+.2f} %; work of the contact force against "
-                   "the impactor's kinetic-energy loss {:+.2f} %.\n\n",
+  s += fmt::format("Checks of the sampled contact force: its impulse against m·Δv {:+.2f} %; its "
+                   "work against the impactor's kinetic-energy loss {:+.2f} % (the sampling "
+                   "aliases the contact's cycle-to-cycle chatter: the peak force is taken from "
+                   "m·Δv/Δt).\n\n",
                    100.0 * c.impulse_error, 100.0 * c.energy_error);
   s += "Corridors: " + c.corridor_note + ".\n";
   auto row = [&](const char* what, const std::optional<corridor::CorridorScore>& sc) {

@@ -5,9 +5,19 @@
 // corridor scores (io/corridor.hpp).
 //
 // Signals (SI; `a` the unit impact axis, the direction the impactor travels):
-//   force_contact(t) = -F_imp . a      the contact force of the thorax on the impactor
-//                                      (positive while it pushes the impactor back)
-//   force_ma(t)      = -m a_imp . a    the same from the impactor's deceleration (m a)
+//   force_ma(t)      = -m dv/dt . a    the impactor's force from its deceleration, as the mean
+//                                      over the neighbouring history intervals: m (v_{r-1} -
+//                                      v_{r+1}) / (t_{r+1} - t_{r-1}) (the ends one-sided). The
+//                                      peak force (force_peak) and the force corridor use it.
+//   force_contact(t) = -F_imp . a      the contact force of the thorax on the impactor at the
+//                                      sampled cycle (positive while it pushes the impactor back)
+// Why the mean: the penalty contact force of the light skin nodes on the impactor chatters from
+// cycle to cycle, and a history row samples one cycle in some twenty, so the sampled force (and
+// m a at that cycle) aliases the chatter: case A's sampled peak moved from 3.10 to 2.82 kN
+// between two runs whose impactor velocities agreed to four digits throughout. The velocity
+// integrates every cycle's force, so its differences are the exact mean force over the interval
+// (a box filter of 2 intervals, 40 us in the Bir scenes: its first zero at 25 kHz, far above
+// CFC 1000's 1.65 kHz), as an accelerometer's finite bandwidth sees it.
 //   deflection(t)    = (u_sternum - u_spine) . a   the mean displacement of the sternum gauge's
 //                                      nodes (a band of the sternum at the impact level) relative
 //                                      to the spine gauge's at the same level (a chest-band-like
@@ -39,8 +49,8 @@ struct CaseMeasurements {
   double D0 = 0.0;      // m
   double cfc_force = 1000.0, cfc_deflection = 180.0;
   std::vector<double> t;              // s
-  std::vector<double> force_contact;  // N, unfiltered
-  std::vector<double> force_ma;       // N, unfiltered
+  std::vector<double> force_contact;  // N, unfiltered, sampled
+  std::vector<double> force_ma;       // N, unfiltered, the interval mean
   std::vector<double> force_contact_f, force_ma_f;  // N, CFC 1000
   // The deflection (bir2004.md): the chest band's, relative to the spine (spine_gauge) along the
   // impact axis. Bir et al. measured it with chest bands around the thorax at the impact level, so
@@ -54,7 +64,9 @@ struct CaseMeasurements {
   // (older runs) fall back to the sternum's.
   std::vector<double> deflection;     // m, unfiltered
   measure::VcResult vc;               // filtered deflection, V, C, VC
-  measure::Peak force_peak, force_ma_peak, deflection_peak;
+  measure::Peak force_peak;          // of force_ma_f (the interval-mean force)
+  measure::Peak force_contact_peak;  // of force_contact_f (sampled: aliased chatter)
+  measure::Peak deflection_peak;
   bool chestband = false;                  // the deflection is the chest band's
   std::vector<double> deflection_sternum;  // m, CFC 180: the sternum's, relative to the spine
   measure::Peak deflection_sternum_peak;

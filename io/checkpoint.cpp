@@ -1,6 +1,7 @@
 #include "io/checkpoint.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <array>
 #include <cstdio>
 #include <span>
@@ -594,6 +595,8 @@ CheckpointMeta read_checkpoint(const std::string& path, Solver& s, HistoryRecord
     r.get_any(g, "cand_ptr", sc.cand_ptr);
     r.get_any(g, "cand", sc.cand);
     sc.cand_segs_stale = true;  // the candidate planes are rebuilt from these candidates
+    // the nodes' displacement since that search is unknown here: the exact check decides
+    sc.drift = std::numeric_limits<double>::infinity();
     r.get_any(g, "active", sc.active);
     r.get_any(g, "involved", sc.involved);
     r.get_any(g, "ref", sc.ref);

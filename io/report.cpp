@@ -120,7 +120,9 @@ std::string validation_report(const std::vector<CaseRun>& runs, const ReportInfo
                    info.date);
   s += "Cases (Bir et al. 2004, J Biomech 37:73-79; shared/reference/bir2004.md): rigid "
        "cylindrical projectiles of 37 mm diameter on the sternum at mid-height, antero-posterior. "
-       "Force: the contact force on the impactor (CFC 1000); deflection: a chest band's at the "
+       "Force: the impactor's mass times its mean deceleration over the history intervals "
+       "(m·Δv/Δt, CFC 1000; the sampled contact force aliases the contact's cycle-to-cycle "
+       "chatter); deflection: a chest band's at the "
        "impact level (the outer hull of the skin across the midline, pushed in by the "
        "projectile's face) relative to the spine (CFC 180; Bir et al. measured it with chest "
        "bands, so it includes the soft tissue over the sternum), with the sternum bone's own "

@@ -8,8 +8,8 @@ MEASUREMENTS.csv (written by blunt): lines starting with '#' are comments, then 
 one row per output time, comma separated, with exactly these columns in this order:
 
     time_ms           time [ms]
-    force_contact_kN  impactor contact force [kN] (compression positive)
-    force_ma_kN       impactor mass x deceleration [kN]
+    force_contact_kN  impactor contact force at the sampled cycle [kN] (compression positive)
+    force_ma_kN       impactor mass x mean deceleration over the history intervals [kN]
     deflection_mm     sternum deflection relative to the spine, antero-posterior [mm]
     vc_mps            viscous criterion VC(t) = scale * V * C [m/s]
 
@@ -58,9 +58,9 @@ VALUE_UNITS = {"N": (1.0, "force"), "kN": (1e3, "force"), "m": (1.0, "length"),
 
 # signal -> (measurement columns with labels, plot unit scale from SI, y label, quantity)
 SIGNALS = {
-    "force": ([("force_contact_kN", "contact force"), ("force_ma_kN", "impactor m*a"),
-               ("force_contact_cfc1000_kN", "contact force, CFC 1000"),
-               ("force_ma_cfc1000_kN", "impactor m*a, CFC 1000")],
+    "force": ([("force_contact_kN", "sampled contact force"), ("force_ma_kN", "impactor m dv/dt"),
+               ("force_contact_cfc1000_kN", "sampled contact force, CFC 1000"),
+               ("force_ma_cfc1000_kN", "impactor m dv/dt, CFC 1000")],
               1e-3, "force [kN]", "force"),
     "deflection": ([("deflection_mm", "sternum deflection"),
                     ("deflection_cfc180_mm", "sternum deflection, CFC 180")],

@@ -26,6 +26,9 @@ struct Synthetic {
   bool chestband = false;
   double D0 = 0.25;
   double dt = 1e-5, t_end = 6e-3;
+  // aliased chatter: the sampled contact force and acceleration carry a 700 Hz modulation of
+  // this relative amplitude (inside CFC 1000's pass band) that the velocity does not
+  double chatter = 0.0;
 };
 
 // Histories as a [thorax.impactor] scene records them: the impactor travels along -y.
@@ -51,7 +54,8 @@ HistoryRecorder histories(const Synthetic& s) {
   std::vector<double> data(n * nc, 0.0);
   for (std::size_t r = 0; r < n; ++r) {
     const double t = static_cast<double>(r) * s.dt;
-    const double f = t < s.T ? s.F0 * std::sin(kPi * t / s.T) : 0.0;
+    const double f = (t < s.T ? s.F0 * std::sin(kPi * t / s.T) : 0.0) *
+                     (1.0 + s.chatter * std::sin(2.0 * kPi * 700.0 * t));
     const double dv = s.F0 * s.T / (kPi * s.m) * (1.0 - std::cos(kPi * std::min(t, s.T) / s.T));
     double* row = &data[r * nc];
     row[col("time")] = t;
@@ -88,7 +92,7 @@ TEST(BirCase, ClosedFormPeaksImpulseAndVc) {
   // the force channels (CFC 1000 on a 250 Hz half sine: the peak within 1 %)
   EXPECT_NEAR(c.force_peak.value, s.F0, 0.01 * s.F0);
   EXPECT_NEAR(c.force_peak.time, 0.5 * s.T, 2e-5);
-  EXPECT_NEAR(c.force_ma_peak.value, s.F0, 0.01 * s.F0);
+  EXPECT_NEAR(c.force_contact_peak.value, s.F0, 0.01 * s.F0);
   // impulse of the half sine 2 F0 T / pi, against m dv: the same, so the check is ~0
   EXPECT_NEAR(c.impulse, 2.0 * s.F0 * s.T / kPi, 1e-4 * s.F0 * s.T);
   EXPECT_LT(std::abs(c.impulse_error), 1e-3);
@@ -99,6 +103,19 @@ TEST(BirCase, ClosedFormPeaksImpulseAndVc) {
   EXPECT_NEAR(c.vc.vc_max, vc_max, 0.02 * vc_max);
   EXPECT_NEAR(c.vc.t_vc_max, kPi / 4.0 / s.w, 5e-5);
   EXPECT_EQ(c.corridor_note, "corridor data not supplied");
+}
+
+// The peak force comes from the velocity's differences (the mean force over the intervals), so
+// the aliased chatter of the sampled contact force does not reach it; the sampled channel keeps
+// it, and its impulse check shows it.
+TEST(BirCase, PeakForceFromTheVelocityIgnoresSampledChatter) {
+  Synthetic s;
+  s.chatter = 0.3;
+  const CaseMeasurements c = measure_case(histories(s), thorax(s), s.m, s.v0);
+  EXPECT_NEAR(c.force_peak.value, s.F0, 0.01 * s.F0);
+  EXPECT_NEAR(c.force_peak.time, 0.5 * s.T, 2e-5);
+  EXPECT_GT(std::abs(c.force_contact_peak.value / s.F0 - 1.0), 0.05);
+  EXPECT_GT(std::abs(c.impulse_error), 0.01);
 }
 
 // With a chest-band gauge the deflection (and VC) is the chest band's, the bone's beside it;

@@ -4,6 +4,8 @@
 // friction, two bars colliding, a block stack, erosion, ties, and bad contact input.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -406,6 +408,37 @@ TEST(Contact, BlockStackPressedTogether) {
   const EnergyBalance e = solver.energy();
   EXPECT_GT(e.external_work, 1.0);
   EXPECT_LT(std::abs(e.error), 0.01 * e.external_work);
+}
+
+// The solver's bound on the nodes' displacement between searches (SurfaceContact::drift) only
+// skips checks that would have found no node moved by half the margin: the colliding bars (10 m/s
+// each way, flying apart after the impact for 400 us: several searches) with the bound, and with
+// it reset to "unknown" before every cycle (the exact check in every cycle), search at the same
+// cycles and end with the same bits; the bound did skip checks.
+TEST(Contact, DisplacementBoundSkipsOnlyChecksThatFindNoMove) {
+  const SceneSpec spec = read_scene_string(
+      test::with(test::read_file(scene_path("bars_colliding.toml")), "end_time = \"60 us\"",
+                 "end_time = \"400 us\""),
+      "bars.toml");
+  BuiltScene a = build_scene(spec), b = build_scene(spec);
+  Executor ex(1);
+  Solver sa(a.model, ex, a.options), sb(b.model, ex, b.options);
+  std::int64_t skipped = 0;
+  for (int k = 0; !sa.finished(); ++k) {
+    for (SurfaceContact& sc : sb.model().surface_contacts)
+      sc.drift = std::numeric_limits<double>::infinity();
+    for (const SurfaceContact& sc : sa.model().surface_contacts)
+      skipped += sc.drift < 0.5 * sc.margin ? 1 : 0;
+    sa.step();
+    sb.step();
+    for (std::size_t c = 0; c < a.model.surface_contacts.size(); ++c)
+      ASSERT_EQ(a.model.surface_contacts[c].searches, b.model.surface_contacts[c].searches)
+          << "contact " << c << ", cycle " << k;
+  }
+  EXPECT_GT(a.model.surface_contacts[0].searches, 3);
+  EXPECT_GT(skipped, 100);
+  EXPECT_TRUE(same_bits(a.model.nodes.x, b.model.nodes.x));
+  EXPECT_TRUE(same_bits(a.model.nodes.vz, b.model.nodes.vz));
 }
 
 // Every element's sigma_xx within 1 % of the mean, and the mean a real load (> 100 MPa).

@@ -10,6 +10,7 @@
 #include "kernels/bulk_viscosity.hpp"
 #include "kernels/hex8_element.hpp"
 #include "kernels/jaumann.hpp"
+#include "kernels/quad_projection.hpp"
 #include "scenes/block.hpp"
 #include "simd_util.hpp"
 #include "test_util.hpp"
@@ -221,6 +222,109 @@ TEST(ScalarSimd, HexPassOnModel) {
     expect_ulp(b.cfx[i], a.cfx[i], "cfx", i);
     expect_ulp(b.cfy[i], a.cfy[i], "cfy", i);
     expect_ulp(b.cfz[i], a.cfz[i], "cfz", i);
+  }
+}
+
+}  // namespace
+}  // namespace blunt
+
+// ---- the closest point on a bilinear segment (kernels/quad_projection.hpp)
+
+namespace blunt {
+namespace {
+
+// a unit-ish quad with its four corners jittered out of plane by up to `warp`, and a point up
+// to `height` from its plane, over and beyond the quad (lengths in edges)
+void random_quad(std::mt19937_64& rng, double warp, double height, Vec3<double>* x,
+                 Vec3<double>& p) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double cx[4] = {0, 1, 1, 0}, cy[4] = {0, 0, 1, 1};
+  for (int a = 0; a < 4; ++a)
+    x[a] = {cx[a] + 0.2 * u(rng), cy[a] + 0.2 * u(rng), warp * u(rng)};
+  p = {0.5 + 1.2 * u(rng), 0.5 + 1.2 * u(rng), height * u(rng)};
+}
+
+TEST(QuadProjection, FlatSquareGivesTheFootOfTheNormal) {
+  const Vec3<double> x[4] = {{0, 0, 0}, {2, 0, 0}, {2, 2, 0}, {0, 2, 0}};
+  const QuadProjection q = project_on_quad(x, {1.5, 0.5, -0.25});
+  EXPECT_NEAR(q.xi, 0.5, 1e-14);
+  EXPECT_NEAR(q.eta, -0.5, 1e-14);
+  EXPECT_NEAR(q.gap, -0.25, 1e-14);  // behind the segment (normal +z)
+  EXPECT_NEAR(q.distance, 0.25, 1e-14);
+  EXPECT_NEAR(q.normal.z, 1.0, 1e-15);
+  // N_a at (0.5, -0.5): (1 -+ xi)(1 -+ eta) / 4
+  EXPECT_NEAR(q.w[0], 0.25 * 0.5 * 1.5, 1e-15);
+  EXPECT_NEAR(q.w[1], 0.25 * 1.5 * 1.5, 1e-15);
+  EXPECT_NEAR(q.w[2], 0.25 * 1.5 * 0.5, 1e-15);
+  EXPECT_NEAR(q.w[3], 0.25 * 0.5 * 0.5, 1e-15);
+  // beyond a corner: clamped to it
+  const QuadProjection c = project_on_quad(x, {3.0, -1.0, 0.5});
+  EXPECT_EQ(c.xi, 1.0);
+  EXPECT_EQ(c.eta, -1.0);
+  EXPECT_NEAR(c.distance, std::sqrt(1.0 + 1.0 + 0.25), 1e-14);
+}
+
+TEST(QuadProjection, WarpedSegmentIsAStationaryPoint) {
+  // inside the square the residual p - x(xi, eta) is normal to both tangents: faces of a hex
+  // mesh warped by up to 5 % of an edge, points up to a tenth of an edge away (contact range;
+  // the 4 Gauss-Newton steps converge linearly, at a rate of warp x distance)
+  std::mt19937_64 rng(7);
+  int interior = 0;
+  for (int t = 0; t < 200; ++t) {
+    Vec3<double> x[4], p;
+    random_quad(rng, 0.05, 0.1, x, p);
+    const QuadProjection q = project_on_quad(x, p);
+    if (std::abs(q.xi) > 0.999 || std::abs(q.eta) > 0.999) continue;
+    ++interior;
+    Vec3<double> dxi{0, 0, 0}, deta{0, 0, 0};
+    const double sx[4] = {-1, 1, 1, -1}, sy[4] = {-1, -1, 1, 1};
+    for (int a = 0; a < 4; ++a) {
+      dxi = dxi + (0.25 * sx[a] * (1 + q.eta * sy[a])) * x[a];
+      deta = deta + (0.25 * sy[a] * (1 + q.xi * sx[a])) * x[a];
+    }
+    // the point lies within 1e-7 edges of the stationary point (the tangents are about one
+    // edge long), the gap is its distance
+    const Vec3<double> r = p - q.point;
+    EXPECT_LT(std::abs(dot(r, dxi)), 1e-7) << t;
+    EXPECT_LT(std::abs(dot(r, deta)), 1e-7) << t;
+    EXPECT_NEAR(std::abs(q.gap), q.distance, 1e-9) << t;
+  }
+  EXPECT_GT(interior, 30);
+}
+
+TEST(ScalarSimd, QuadProjectionLanesEqualTheScalarProjection) {
+  // lanes that converge after different numbers of steps (flat, warped, clamped, degenerate)
+  std::mt19937_64 rng(11);
+  for (int t = 0; t < 40; ++t) {
+    Vec3<double> xs[W][4], ps[W];
+    double xa[3][4][W], pa[3][W];
+    for (std::size_t l = 0; l < W; ++l) {
+      random_quad(rng, 0.15 * static_cast<double>(l % 3), 0.5, xs[l], ps[l]);
+      if (t == 0 && l == 1)  // a degenerate segment: all nodes at one point
+        for (int a = 0; a < 4; ++a) xs[l][a] = xs[l][0];
+      for (int a = 0; a < 4; ++a) {
+        xa[0][a][l] = xs[l][a].x;
+        xa[1][a][l] = xs[l][a].y;
+        xa[2][a][l] = xs[l][a].z;
+      }
+      pa[0][l] = ps[l].x;
+      pa[1][l] = ps[l].y;
+      pa[2][l] = ps[l].z;
+    }
+    Vec3<Batch> xb[4];
+    for (int a = 0; a < 4; ++a)
+      xb[a] = {from_lanes(xa[0][a]), from_lanes(xa[1][a]), from_lanes(xa[2][a])};
+    const QuadProjectionLanes<Batch> b =
+        project_on_quad_lanes<Batch>(xb, {from_lanes(pa[0]), from_lanes(pa[1]), from_lanes(pa[2])});
+    for (std::size_t l = 0; l < W; ++l) {
+      const QuadProjection s = project_on_quad(xs[l], ps[l]);
+      EXPECT_EQ(s.xi, lane(b.xi, l)) << t << " lane " << l;
+      EXPECT_EQ(s.eta, lane(b.eta, l)) << t << " lane " << l;
+      EXPECT_EQ(s.gap, lane(b.gap, l)) << t << " lane " << l;
+      EXPECT_EQ(s.distance, lane(b.distance, l)) << t << " lane " << l;
+      EXPECT_EQ(s.normal.z, lane(b.normal.z, l)) << t << " lane " << l;
+      for (int a = 0; a < 4; ++a) EXPECT_EQ(s.w[a], lane(b.w[a], l)) << t << " lane " << l;
+    }
   }
 }
 
