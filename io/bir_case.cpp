@@ -100,12 +100,16 @@ CaseMeasurements measure_case(const HistoryRecorder& h, const ThoraxModel& thora
   c.force_contact = along(h, "impactor.F", a);
   for (double& f : c.force_contact) f = -f;
   const std::vector<double> v = along(h, "impactor.v", a);
-  {  // m (v_{r-1} - v_{r+1}) / (t_{r+1} - t_{r-1}), one-sided at the ends (bir_case.hpp)
+  {  // m (v_{r-1} - v_{r+1}) / (t_{r+1} - t_{r-1}) (bir_case.hpp)
     const std::size_t n = c.t.size();
     c.force_ma.resize(n);
     for (std::size_t r = 0; r < n; ++r) {
       const std::size_t lo = r > 0 ? r - 1 : 0, hi = r + 1 < n ? r + 1 : n - 1;
-      const double span = c.t[hi] - c.t[lo];
+      double span = c.t[hi] - c.t[lo];
+      // the first row: the impactor flew free before t_0 (the scenes start it at the skin), so
+      // v_{-1} = v_0 at t_0 - (t_1 - t_0): half the first interval's mean force, not all of it
+      // at t_0 (which the filter's start would carry back before the impact)
+      if (r == 0) span *= 2.0;
       if (!(span > 0.0))
         throw InputError("measurements: history rows " + std::to_string(lo) + " and " +
                          std::to_string(hi) + " have the same time");

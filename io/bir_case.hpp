@@ -7,7 +7,8 @@
 // Signals (SI; `a` the unit impact axis, the direction the impactor travels):
 //   force_ma(t)      = -m dv/dt . a    the impactor's force from its deceleration, as the mean
 //                                      over the neighbouring history intervals: m (v_{r-1} -
-//                                      v_{r+1}) / (t_{r+1} - t_{r-1}) (the ends one-sided). The
+//                                      v_{r+1}) / (t_{r+1} - t_{r-1}) (at the start v_{-1} = v_0:
+//                                      the impactor flies free before t_0; the end one-sided). The
 //                                      peak force (force_peak) and the force corridor use it.
 //   force_contact(t) = -F_imp . a      the contact force of the thorax on the impactor at the
 //                                      sampled cycle (positive while it pushes the impactor back)
