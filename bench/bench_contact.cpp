@@ -78,17 +78,30 @@ void BM_ContactCycle(benchmark::State& state) {
     n.vx[i] = n.vy[i] = 0.0;
     n.vz[i] = n.z0[i] < 12 * kEdge - 1e-9 ? 1.0 : -1.0;
   }
+  // every run starts from the same state (the model is shared by the runs: a run that inherited
+  // the last one's hourglass forces and contact history, its entry depths above all, found the
+  // blocks apart)
   for (HexGroup& g : m.groups) {
     for (auto& s : g.sig) std::fill(s.begin(), s.end(), 0.0);
+    for (auto& s : g.hgs) std::fill(s.begin(), s.end(), 0.0);
     std::fill(g.e_int.begin(), g.e_int.end(), 0.0);
     std::fill(g.e_hg.begin(), g.e_hg.end(), 0.0);
   }
-  for (SurfaceContact& sc : m.surface_contacts) sc.searches = 0;
+  for (SurfaceContact& sc : m.surface_contacts) {
+    sc.searches = 0;
+    std::fill(sc.hit.begin(), sc.hit.end(), -1);
+    std::fill(sc.hit_pen.begin(), sc.hit_pen.end(), 0.0);
+    std::fill(sc.hit_pen0.begin(), sc.hit_pen0.end(), 0.0);
+  }
   SolverOptions opt;
   opt.t_end = 1.0;
   try {
     Solver solver(m, ex, opt);
-    for (int i = 0; i < 5; ++i) solver.step();
+    // why 100 cycles: the blocks' initial 1 m/s bounces them apart twice (no node in contact
+    // in cycles 20-38 and 68-76 after the start) before the driven faces hold them together
+    // (2 000-3 100 slaves in contact from about cycle 80 on); a short run timed from the start
+    // ended apart
+    for (int i = 0; i < 100; ++i) solver.step();
     ex.reset_stats();
     const AllocProbe probe;
     for (auto _ : state) solver.step();

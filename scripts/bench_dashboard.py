@@ -239,6 +239,8 @@ def write_markdown(rows, ctx, path, out_md, png_name, label, data):
         out.append("")
 
     out.extend(material_lines(collect_materials(data)[0]))
+    out.extend(contact_lines(data))
+    out.extend(sph_lines(data))
     out.extend(thorax_lines(data))
 
     out.append("## Plot")
@@ -314,6 +316,78 @@ def material_lines(vals):
         out.append(f"| {text} | {'>=' if sense == 'ge' else '<='} {target} | "
                    + " | ".join("not run" if x is None else f"{x:.2f}x" for x in r)
                    + f" | {status} |")
+    out.append("")
+    return out
+
+
+def median_rows(data, regex):
+    """{match groups: benchmark} of the benchmarks whose name matches, medians (or single runs)."""
+    rows = {}
+    for b in data["benchmarks"]:
+        m = regex.match(b.get("run_name") or b.get("name", ""))
+        if not m:
+            continue
+        if b.get("run_type") == "aggregate" and b.get("aggregate_name") != "median":
+            continue
+        if b.get("run_type") != "aggregate" and m.groups() in rows:
+            continue
+        rows[m.groups()] = b
+    return rows
+
+
+CONTACT_RE = re.compile(r"^BM_ContactCycle/(\d+)/(\d+)(?:/.*)?$")
+CONTACT_TARGET = 0.30  # issue 4: the contact passes at most 30 % of the hex internal-force pass
+
+
+def contact_lines(data):
+    """The contact passes against the hex pass (bench/bench_contact.cpp), per thread count."""
+    rows = median_rows(data, CONTACT_RE)
+    if not rows:
+        return []
+    passes = ["hex.internal_force", "contact.surface", "contact.serial", "contact.search"]
+    out = ["## Contact (issue 4)", "",
+           "`BM_ContactCycle`: two steel blocks pressed together, two-way node-to-segment contact "
+           "between their exterior surfaces; passes in ns per element-cycle; target: the contact "
+           f"passes at most {CONTACT_TARGET:.2f} of the hex pass.", "",
+           "| elements | threads | slaves | " + " | ".join(passes) +
+           " | ns per slave-cycle | contact / hex | status |",
+           "|---:|---:|---:|" + "---:|" * len(passes) + "---:|---:|---|"]
+    for (elems, t), r in sorted(rows.items(), key=lambda kv: (int(kv[0][0]), int(kv[0][1]))):
+        if r.get("error_occurred"):
+            out.append(f"| {elems} | {t} | error: {r.get('error_message', 'error')} |")
+            continue
+        ratio = r.get("contact_over_hex")
+        status = "–" if ratio is None else ("PASS" if ratio <= CONTACT_TARGET else "FAIL")
+        out.append(f"| {elems} | {t} | {fmt(r.get('slaves'), 0)} | "
+                   + " | ".join(fmt(r.get("pass_ns/" + p), 2) for p in passes)
+                   + f" | {fmt(r.get('contact_ns_per_slave'))} | {fmt(ratio, 3)} | {status} |")
+    out.append("")
+    return out
+
+
+SPH_RE = re.compile(r"^BM_SphCycle/(\d+)/(\d+)(?:/.*)?$")
+SPH_TARGET = 250.0  # issue 5: the full SPH cycle at most 250 ns per particle-cycle on 2 threads
+
+
+def sph_lines(data):
+    """The full SPH cycle (bench/bench_sph.cpp) per size and thread count."""
+    rows = median_rows(data, SPH_RE)
+    if not rows:
+        return []
+    out = ["## SPH (issue 5)", "",
+           "`BM_SphCycle`: a block of the mediastinum gel, the full SPH cycle (amortised "
+           "neighbour rebuild, rate, force, integration); ns per particle-cycle; target: at most "
+           f"{SPH_TARGET:.0f} on 2 threads.", "",
+           "| particles | threads | neighbours | rate | force | neighbour search | total | status |",
+           "|---:|---:|---:|---:|---:|---:|---:|---|"]
+    for (n, t), r in sorted(rows.items(), key=lambda kv: (int(kv[0][0]), int(kv[0][1]))):
+        if r.get("error_occurred"):
+            out.append(f"| {n} | {t} | error: {r.get('error_message', 'error')} |")
+            continue
+        total = r.get("ns_per_particle_cycle")
+        status = "–" if t != "2" or total is None else ("PASS" if total <= SPH_TARGET else "FAIL")
+        out.append(f"| {n} | {t} | {fmt(r.get('neighbours'))} | {fmt(r.get('rate_ns'))} | "
+                   f"{fmt(r.get('force_ns'))} | {fmt(r.get('nbr_ns'))} | {fmt(total)} | {status} |")
     out.append("")
     return out
 
