@@ -6,6 +6,9 @@
 //   BM_ContactCycle/37000/<threads>   Solver::step(); counters pass_ns/<pass> per element-cycle,
 //                                      contact_ns_per_slave (contact passes per slave node) and
 //                                      contact_over_hex (contact passes / hex.internal_force)
+//   BM_ContactSearch/37000/<threads>  the broad phase alone (surface_contact_search of both
+//                                      contacts: boxes, binning, candidates, references) at the
+//                                      initial positions; counter ns_per_slave (per search)
 // Target (issue 4): the contact passes cost at most 30 % of the hex internal-force pass.
 #include <benchmark/benchmark.h>
 
@@ -128,8 +131,40 @@ void BM_ContactCycle(benchmark::State& state) {
   state.counters["slaves"] = static_cast<double>(c.slaves);
 }
 
+void BM_ContactSearch(benchmark::State& state) {
+  ContactModel& c = contact_model();
+  Model& m = c.model;
+  Executor& ex = executor(static_cast<int>(state.range(1)));
+  const int pass = ex.pass_id("contact.search");
+  NodeStore& n = m.nodes;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    n.x[i] = n.x0[i];
+    n.y[i] = n.y0[i];
+    n.z[i] = n.z0[i];
+  }
+  std::size_t cand = 0;
+  for (auto _ : state)
+    for (SurfaceContact& sc : m.surface_contacts) {
+      surface_contact_search(m, sc, &ex, pass);
+      cand += sc.cand.size();
+    }
+  benchmark::DoNotOptimize(cand);
+  const double it = static_cast<double>(state.iterations());
+  state.counters["ns_per_slave"] = benchmark::Counter(
+      it * static_cast<double>(c.slaves), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["candidates_per_slave"] =
+      static_cast<double>(cand) / (it * static_cast<double>(c.slaves));
+  state.counters["exec_threads"] = static_cast<double>(state.range(1));
+  state.counters["slaves"] = static_cast<double>(c.slaves);
+}
+
 }  // namespace
 
+BENCHMARK(BM_ContactSearch)
+    ->Args({kThoraxElements, 1})
+    ->Args({kThoraxElements, 2})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ContactCycle)
     ->Args({kThoraxElements, 1})
     ->Args({kThoraxElements, 2})

@@ -242,7 +242,9 @@ void surface_contact_search(Model& m, SurfaceContact& c, Executor* exec, int pas
   c.boxes.resize(ns);
   std::vector<double>& extent = c.seg_extent;
   extent.resize(ns);
+  c.chunk_bounds.resize((ns + kSearchChunk - 1) / kSearchChunk);
   run_chunks(exec, pass, ns, kSearchChunk, [&](std::size_t b, std::size_t e) {
+    std::array<double, 6> cb{1e300, 1e300, 1e300, -1e300, -1e300, -1e300};
     for (std::size_t s = b; s < e; ++s) {
       std::array<double, 6> bx{1e300, 1e300, 1e300, -1e300, -1e300, -1e300};
       for (std::int32_t j : c.segments[s]) {
@@ -255,16 +257,22 @@ void surface_contact_search(Model& m, SurfaceContact& c, Executor* exec, int pas
       }
       extent[s] = std::max({bx[3] - bx[0], bx[4] - bx[1], bx[5] - bx[2]});
       c.boxes[s] = bx;
+      for (std::size_t d = 0; d < 3; ++d) {
+        cb[d] = std::min(cb[d], bx[d]);
+        cb[d + 3] = std::max(cb[d + 3], bx[d + 3]);
+      }
     }
+    c.chunk_bounds[b / kSearchChunk] = cb;
   });
   // The grid: cells of the median box extent (a box then covers at most 2 x 2 x 2 cells, mostly;
   // cells of the largest extent, as before, put hundreds of segments in a cell next to a few
   // large ones), made larger where the bounding box would hold more than 4 cells per segment.
+  // (its bounds from the chunks' bounds: min and max do not depend on the order)
   std::array<double, 3> lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
-  for (const auto& bx : c.boxes)
+  for (const auto& cb : c.chunk_bounds)
     for (std::size_t d = 0; d < 3; ++d) {
-      lo[d] = std::min(lo[d], bx[d]);
-      hi[d] = std::max(hi[d], bx[d + 3]);
+      lo[d] = std::min(lo[d], cb[d]);
+      hi[d] = std::max(hi[d], cb[d + 3]);
     }
   double cell = 0.0;
   if (ns > 0) {
@@ -285,16 +293,28 @@ void surface_contact_search(Model& m, SurfaceContact& c, Executor* exec, int pas
                       dims[d] - 1);
   };
   const auto ncell = static_cast<std::size_t>(dims[0] * dims[1] * dims[2]);
-  // counting sort of (cell, segment) by cell: each cell's segments in ascending order
+  // each box's range of cells (in parallel), then a counting sort of (cell, segment) by cell:
+  // each cell's segments in ascending order
+  c.box_cells.resize(ns);
+  run_chunks(exec, pass, ns, kSearchChunk, [&](std::size_t b, std::size_t e) {
+    for (std::size_t s = b; s < e; ++s) {
+      const auto& bx = c.boxes[s];
+      c.box_cells[s] = {static_cast<std::int32_t>(index(bx[0], 0)),
+                        static_cast<std::int32_t>(index(bx[1], 1)),
+                        static_cast<std::int32_t>(index(bx[2], 2)),
+                        static_cast<std::int32_t>(index(bx[3], 0)),
+                        static_cast<std::int32_t>(index(bx[4], 1)),
+                        static_cast<std::int32_t>(index(bx[5], 2))};
+    }
+  });
   c.cell_start.assign(ncell + 1, 0);
   auto for_cells = [&](std::size_t s, auto&& f) {
-    const auto& bx = c.boxes[s];
-    const std::int64_t x0 = index(bx[0], 0), x1 = index(bx[3], 0), y0 = index(bx[1], 1),
-                       y1 = index(bx[4], 1), z0 = index(bx[2], 2), z1 = index(bx[5], 2);
-    for (std::int64_t iz = z0; iz <= z1; ++iz)
-      for (std::int64_t iy = y0; iy <= y1; ++iy)
-        for (std::int64_t ix = x0; ix <= x1; ++ix)
-          f(static_cast<std::size_t>((iz * dims[1] + iy) * dims[0] + ix));
+    const auto& r = c.box_cells[s];
+    for (std::int64_t iz = r[2]; iz <= r[5]; ++iz)
+      for (std::int64_t iy = r[1]; iy <= r[4]; ++iy) {
+        const std::int64_t row = (iz * dims[1] + iy) * dims[0];
+        for (std::int64_t ix = r[0]; ix <= r[3]; ++ix) f(static_cast<std::size_t>(row + ix));
+      }
   };
   for (std::size_t s = 0; s < ns; ++s) for_cells(s, [&](std::size_t q) { ++c.cell_start[q + 1]; });
   for (std::size_t q = 0; q < ncell; ++q) c.cell_start[q + 1] += c.cell_start[q];
@@ -308,10 +328,13 @@ void surface_contact_search(Model& m, SurfaceContact& c, Executor* exec, int pas
   const std::size_t nsl = c.slaves.size();
   c.cand_ptr.resize(nsl + 1);
   c.cand_ptr[0] = 0;
-  const std::size_t nchunk = (nsl + kSearchChunk - 1) / kSearchChunk;
+  // (small chunks: the slaves near the masters, which have all the candidates, are few and
+  // consecutive in the slave list, and chunks of 1024 left them to one or two tasks)
+  constexpr std::size_t kCandChunk = 128;
+  const std::size_t nchunk = (nsl + kCandChunk - 1) / kCandChunk;
   c.chunk_cand.resize(nchunk);
-  run_chunks(exec, pass, nsl, kSearchChunk, [&](std::size_t b, std::size_t e) {
-    std::vector<std::int32_t>& out = c.chunk_cand[b / kSearchChunk];
+  run_chunks(exec, pass, nsl, kCandChunk, [&](std::size_t b, std::size_t e) {
+    std::vector<std::int32_t>& out = c.chunk_cand[b / kCandChunk];
     out.clear();
     for (std::size_t k = b; k < e; ++k) {
       const Vec3<double> p = slave_x(m, c, k);
@@ -340,7 +363,7 @@ void surface_contact_search(Model& m, SurfaceContact& c, Executor* exec, int pas
   c.cand.resize(static_cast<std::size_t>(c.cand_ptr[nsl]));
   for (std::size_t ch = 0; ch < nchunk; ++ch)
     std::copy(c.chunk_cand[ch].begin(), c.chunk_cand[ch].end(),
-              c.cand.begin() + c.cand_ptr[ch * kSearchChunk]);
+              c.cand.begin() + c.cand_ptr[ch * kCandChunk]);
   if (c.involved.empty()) {
     if (!c.particle_slaves) c.involved = c.slaves;
     for (const auto& q : c.segments) c.involved.insert(c.involved.end(), q.begin(), q.end());

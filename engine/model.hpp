@@ -296,6 +296,8 @@ struct SurfaceContact {
   // search buffers, kept between searches so that a search in the time loop allocates nothing
   // once they have grown to size
   std::vector<std::array<double, 6>> boxes;
+  std::vector<std::array<std::int32_t, 6>> box_cells;  // each box's cell range x0 y0 z0 x1 y1 z1
+  std::vector<std::array<double, 6>> chunk_bounds;     // per box chunk: min xyz, max xyz
   std::vector<double> seg_extent, scratch_d;
   std::vector<std::int32_t> cell_start, cell_seg;  // segments per grid cell (CSR)
   std::vector<std::int32_t> scratch;
