@@ -145,7 +145,8 @@ void Solver::contact_pass() {
     serial += std::chrono::duration<double>(t1 - t0).count();
     t0 = t1;
   };
-  // (NodeStore::fc and Model::pc are zero here: contact_work_after, particle_contact_work)
+  // (NodeStore::fc and Model::pc are zero here: contact_work_after and
+  // particle_contact_work_after zero them once used)
   double power = 0.0;  // of the contact forces at v_{n-1/2}, summed over the pairs in fixed order
   // one contact after another: two contacts may share a node, a contact's chunks never do
   // (the task bodies capture only `this`: a std::function of one pointer does not allocate)
