@@ -320,8 +320,9 @@ def material_lines(vals):
     return out
 
 
-def median_rows(data, regex):
-    """{match groups: benchmark} of the benchmarks whose name matches, medians (or single runs)."""
+def median_rows(data, regex, key=lambda m: m.groups()):
+    """{key(match): benchmark} of the benchmarks whose name matches, medians (or the first of
+    single runs)."""
     rows = {}
     for b in data["benchmarks"]:
         m = regex.match(b.get("run_name") or b.get("name", ""))
@@ -329,9 +330,10 @@ def median_rows(data, regex):
             continue
         if b.get("run_type") == "aggregate" and b.get("aggregate_name") != "median":
             continue
-        if b.get("run_type") != "aggregate" and m.groups() in rows:
+        k = key(m)
+        if b.get("run_type") != "aggregate" and k in rows:
             continue
-        rows[m.groups()] = b
+        rows[k] = b
     return rows
 
 
@@ -400,17 +402,7 @@ def thorax_lines(data):
     """The whole cycle of the default thorax model (bench/bench_thorax.cpp), per variant and
     thread count: ms per cycle, ns per element- and item-cycle, and the passes in us per cycle
     (medians)."""
-    rows = {}
-    for b in data["benchmarks"]:
-        m = THORAX_RE.match(b.get("run_name") or b.get("name", ""))
-        if not m:
-            continue
-        if b.get("run_type") == "aggregate" and b.get("aggregate_name") != "median":
-            continue
-        t = (m["variant"] or "surhubyx", int(m["threads"]))
-        if b.get("run_type") != "aggregate" and t in rows:
-            continue
-        rows[t] = b
+    rows = median_rows(data, THORAX_RE, lambda m: (m["variant"] or "surhubyx", int(m["threads"])))
     if not rows:
         return []
     passes = sorted({k[len("pass_us/"):] for r in rows.values() for k in r if k.startswith("pass_us/")})
