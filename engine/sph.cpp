@@ -39,8 +39,9 @@ bool finite3(double a, double b, double c) {
 
 // sigma / rho^2 from the deviator, pressure and density (one formula for the rate pass's energy
 // trapezoid and the derived arrays, so the two agree bit for bit).
-Sym6<double> sigma_over_rho2(const Sym6<double>& s, double p, double rho) {
-  const double ir2 = 1.0 / (rho * rho);
+template <class T>
+Sym6<T> sigma_over_rho2(const Sym6<T>& s, const T& p, const T& rho) {
+  const T ir2 = T(1.0) / (rho * rho);
   return {(s.xx - p) * ir2, (s.yy - p) * ir2, (s.zz - p) * ir2, s.xy * ir2, s.yz * ir2, s.zx * ir2};
 }
 
@@ -126,13 +127,11 @@ struct Fields8 {
 BLUNT_FORCE_INLINE const double* rec_at(const double* rec, std::int32_t j) {
   return rec + (static_cast<std::size_t>(static_cast<std::uint32_t>(j)) << 3);
 }
-BLUNT_FORCE_INLINE Fields8 fetch8(const double* rec, const Gather& g) {
-  Fields8 out;
 #if defined(__AVX512F__)
-  const __m512d r0 = _mm512_load_pd(rec_at(rec, g.idx[0])), r1 = _mm512_load_pd(rec_at(rec, g.idx[1]));
-  const __m512d r2 = _mm512_load_pd(rec_at(rec, g.idx[2])), r3 = _mm512_load_pd(rec_at(rec, g.idx[3]));
-  const __m512d r4 = _mm512_load_pd(rec_at(rec, g.idx[4])), r5 = _mm512_load_pd(rec_at(rec, g.idx[5]));
-  const __m512d r6 = _mm512_load_pd(rec_at(rec, g.idx[6])), r7 = _mm512_load_pd(rec_at(rec, g.idx[7]));
+// The 8 x 8 transpose of r (rows) into out (columns), 24 shuffles; its own inverse.
+BLUNT_FORCE_INLINE void transpose8(const __m512d r0, const __m512d r1, const __m512d r2,
+                                   const __m512d r3, const __m512d r4, const __m512d r5,
+                                   const __m512d r6, const __m512d r7, Lane* out) {
   // pairs of records: t0 = (r0[0] r1[0] | r0[2] r1[2] | r0[4] r1[4] | r0[6] r1[6]), t1 the odd
   // fields
   const __m512d t0 = _mm512_unpacklo_pd(r0, r1), t1 = _mm512_unpackhi_pd(r0, r1);
@@ -144,14 +143,23 @@ BLUNT_FORCE_INLINE Fields8 fetch8(const double* rec, const Gather& g) {
   const __m512d u2 = _mm512_shuffle_f64x2(t1, t3, 0x88), u3 = _mm512_shuffle_f64x2(t1, t3, 0xDD);
   const __m512d u4 = _mm512_shuffle_f64x2(t4, t6, 0x88), u5 = _mm512_shuffle_f64x2(t4, t6, 0xDD);
   const __m512d u6 = _mm512_shuffle_f64x2(t5, t7, 0x88), u7 = _mm512_shuffle_f64x2(t5, t7, 0xDD);
-  out.f[0] = Lane(_mm512_shuffle_f64x2(u0, u4, 0x88));
-  out.f[4] = Lane(_mm512_shuffle_f64x2(u0, u4, 0xDD));
-  out.f[2] = Lane(_mm512_shuffle_f64x2(u1, u5, 0x88));
-  out.f[6] = Lane(_mm512_shuffle_f64x2(u1, u5, 0xDD));
-  out.f[1] = Lane(_mm512_shuffle_f64x2(u2, u6, 0x88));
-  out.f[5] = Lane(_mm512_shuffle_f64x2(u2, u6, 0xDD));
-  out.f[3] = Lane(_mm512_shuffle_f64x2(u3, u7, 0x88));
-  out.f[7] = Lane(_mm512_shuffle_f64x2(u3, u7, 0xDD));
+  out[0] = Lane(_mm512_shuffle_f64x2(u0, u4, 0x88));
+  out[4] = Lane(_mm512_shuffle_f64x2(u0, u4, 0xDD));
+  out[2] = Lane(_mm512_shuffle_f64x2(u1, u5, 0x88));
+  out[6] = Lane(_mm512_shuffle_f64x2(u1, u5, 0xDD));
+  out[1] = Lane(_mm512_shuffle_f64x2(u2, u6, 0x88));
+  out[5] = Lane(_mm512_shuffle_f64x2(u2, u6, 0xDD));
+  out[3] = Lane(_mm512_shuffle_f64x2(u3, u7, 0x88));
+  out[7] = Lane(_mm512_shuffle_f64x2(u3, u7, 0xDD));
+}
+#endif
+BLUNT_FORCE_INLINE Fields8 fetch8(const double* rec, const Gather& g) {
+  Fields8 out;
+#if defined(__AVX512F__)
+  transpose8(_mm512_load_pd(rec_at(rec, g.idx[0])), _mm512_load_pd(rec_at(rec, g.idx[1])),
+             _mm512_load_pd(rec_at(rec, g.idx[2])), _mm512_load_pd(rec_at(rec, g.idx[3])),
+             _mm512_load_pd(rec_at(rec, g.idx[4])), _mm512_load_pd(rec_at(rec, g.idx[5])),
+             _mm512_load_pd(rec_at(rec, g.idx[6])), _mm512_load_pd(rec_at(rec, g.idx[7])), out.f);
 #else
   for (std::size_t k = 0; k < 8; ++k) {
     alignas(64) double t[kW];
@@ -160,6 +168,29 @@ BLUNT_FORCE_INLINE Fields8 fetch8(const double* rec, const Gather& g) {
   }
 #endif
   return out;
+}
+// fields off .. off + 5 of f <- the Voigt components of v
+BLUNT_FORCE_INLINE void put6(Fields8& f, int off, const Sym6<Lane>& v) {
+  f.f[off] = v.xx;
+  f.f[off + 1] = v.yy;
+  f.f[off + 2] = v.zz;
+  f.f[off + 3] = v.xy;
+  f.f[off + 4] = v.yz;
+  f.f[off + 5] = v.zx;
+}
+// The inverse of fetch8: field k of the records i .. i + kW - 1 from f.f[k].
+BLUNT_FORCE_INLINE void store8(double* rec, std::size_t i, const Fields8& f) {
+#if defined(__AVX512F__)
+  Lane r[8];
+  transpose8(f.f[0], f.f[1], f.f[2], f.f[3], f.f[4], f.f[5], f.f[6], f.f[7], r);
+  for (std::size_t k = 0; k < 8; ++k) r[k].store_aligned(rec + 8 * (i + k));
+#else
+  for (std::size_t k = 0; k < 8; ++k) {
+    alignas(64) double t[kW];
+    f.f[k].store_aligned(t);
+    for (std::size_t l = 0; l < kW; ++l) rec[8 * (i + l) + k] = t[l];
+  }
+#endif
 }
 #else
 using Lane = double;
@@ -369,6 +400,8 @@ void SphSystem::initialize(Executor& ex) {
   for (std::size_t k = 0; k < 6; ++k)
     corr_[k].assign(opt_.gradient_correction ? n : 0, k < 3 ? 1.0 : 0.0);
   p22_.assign(opt_.gradient_correction ? n : 0, 0.0);
+  for (auto& a : rsum_) a.assign(n, 0.0);
+  upd_.assign(n, 0);
   chunk_.assign(num_chunks(), ChunkResult{});
   last_perm_.reserve(n);
   inv_perm_.resize(n);
@@ -739,6 +772,7 @@ void SphSystem::rate_chunk(std::size_t c, double dt, bool shepard) {
   const bool corr = opt_.gradient_correction;
   const bool extrapolate = opt_.boundary_extrapolation;
   for (std::size_t i = b; i < e; ++i) {
+    upd_[i] = 0;
     if (kind_[i] == kImage) continue;
     const double xi = px[i], yi = py[i], zi = pz[i], vxi = pvx[i], vyi = pvy[i], vzi = pvz[i];
     const double rho_old = p.rho[i], p_old = p.p[i], e_old = p.e[i];
@@ -814,26 +848,165 @@ void SphSystem::rate_chunk(std::size_t c, double dt, bool shepard) {
               n_act += compress_store(lanes, g, live, act + n_act);
             });
     act_cnt_[i] = static_cast<std::int32_t>(n_act);
-    SphRateSums<double> s;
-    s.n.a[0][0] = hsum(n00);
-    s.n.a[0][1] = hsum(n01);
-    s.n.a[0][2] = hsum(n02);
-    s.n.a[1][0] = hsum(n10);
-    s.n.a[1][1] = hsum(n11);
-    s.n.a[1][2] = hsum(n12);
-    s.n.a[2][0] = hsum(n20);
-    s.n.a[2][1] = hsum(n21);
-    s.n.a[2][2] = hsum(n22);
-    s.gamma = corr ? Sym6<double>{hsum(gxx), hsum(gyy), hsum(gzz), hsum(gxy), hsum(gyz), hsum(gzx)}
-                   : Sym6<double>{0, 0, 0, 0, 0, 0};
+    // the sums for update_chunk() below (why not the update here: it runs in lanes there, 8
+    // particles at a time; one by one it was 14 % of the SPH cycle, BM_SphCycle/26100/1)
+    rsum_[0][i] = hsum(n00);
+    rsum_[1][i] = hsum(n01);
+    rsum_[2][i] = hsum(n02);
+    rsum_[3][i] = hsum(n10);
+    rsum_[4][i] = hsum(n11);
+    rsum_[5][i] = hsum(n12);
+    rsum_[6][i] = hsum(n20);
+    rsum_[7][i] = hsum(n21);
+    rsum_[8][i] = hsum(n22);
+    rsum_[9][i] = corr ? hsum(gxx) : 0.0;
+    rsum_[10][i] = corr ? hsum(gyy) : 0.0;
+    rsum_[11][i] = corr ? hsum(gzz) : 0.0;
+    rsum_[12][i] = corr ? hsum(gxy) : 0.0;
+    rsum_[13][i] = corr ? hsum(gyz) : 0.0;
+    rsum_[14][i] = corr ? hsum(gzx) : 0.0;
+    upd_[i] = 1;
+  }
+  update_chunk(b, e, dt, shepard, res);
+}
 
-    const int out_code = update_particle(i, s, dt, shepard ? rho_shep_[i] : rho_old, nullptr);
-    if (out_code != 0 && res.bad_result < 0) {
+void SphSystem::update_chunk(std::size_t b, std::size_t e, double dt, bool shepard,
+                             ChunkResult& res) {
+  const ParticleStore& p = ps_;
+  const auto report = [&](std::size_t i, int code) {
+    if (code != 0 && res.bad_result < 0) {
       res.bad_result = static_cast<std::int64_t>(i);
-      res.result_code = out_code;
+      res.result_code = code;
+    }
+  };
+  const auto one = [&](std::size_t i) {
+    SphRateSums<double> s;
+    for (int a = 0; a < 3; ++a)
+      for (int c = 0; c < 3; ++c) s.n.a[a][c] = rsum_[static_cast<std::size_t>(3 * a + c)][i];
+    s.gamma = {rsum_[9][i], rsum_[10][i], rsum_[11][i], rsum_[12][i], rsum_[13][i], rsum_[14][i]};
+    report(i, update_particle(i, s, dt, shepard ? rho_shep_[i] : p.rho[i], nullptr));
+  };
+  std::size_t i = b;
+#if BLUNT_ENABLE_SIMD
+  // a batch in lanes where all its particles take the update and share one material (the
+  // material's equation of state is then one branch); else one by one
+  for (; i + kW <= e; i += kW) {
+    bool lanes = true;
+    for (std::size_t l = 0; l < kW; ++l)
+      lanes = lanes && upd_[i + l] != 0 && p.material[i + l] == p.material[i];
+    if (lanes) {
+      int code[kW];
+      update_lanes(i, dt, shepard, code);
+      for (std::size_t l = 0; l < kW; ++l) report(i + l, code[l]);
+    } else {
+      for (std::size_t l = 0; l < kW; ++l)
+        if (upd_[i + l] != 0) one(i + l);
     }
   }
+#endif
+  for (; i < e; ++i)
+    if (upd_[i] != 0) one(i);
 }
+
+#if BLUNT_ENABLE_SIMD
+// update_particle() (given == nullptr) and derived() for the kW particles [i, i + kW) of one
+// material, in lanes: the same operations in the same order, so the same bits, except where the
+// lanes call a library function (acos in the artificial stress of an indefinite stress, pow in
+// the Tait equation of state), whose last bits may differ from the scalar library's.
+void SphSystem::update_lanes(std::size_t i, double dt, bool shepard, int* code) {
+  using T = Lane;
+  ParticleStore& p = ps_;
+  const auto ld = [i](const AlignedVector<double>& a) { return T::load_unaligned(a.data() + i); };
+  const auto st = [i](AlignedVector<double>& a, const T& v) { v.store_unaligned(a.data() + i); };
+  const SphMaterialConst& mc = mconst_[static_cast<std::size_t>(p.material[i])];
+  const bool corr = opt_.gradient_correction;
+  Mat3<T> n;
+  for (int a = 0; a < 3; ++a)
+    for (int c = 0; c < 3; ++c) n.a[a][c] = ld(rsum_[static_cast<std::size_t>(3 * a + c)]);
+  const Sym6<T> gamma{ld(rsum_[9]), ld(rsum_[10]), ld(rsum_[11]),
+                      ld(rsum_[12]), ld(rsum_[13]), ld(rsum_[14])};
+  const T rho_old = ld(p.rho), p_old = ld(p.p), e_old = ld(p.e), rho0 = ld(p.rho0);
+  const Sym6<T> s_old{ld(p.sxx), ld(p.syy), ld(p.szz), ld(p.sxy), ld(p.syz), ld(p.szx)};
+  const T tdt(dt);
+  const T drho = -(n.a[0][0] + n.a[1][1] + n.a[2][2]);
+  const T rho_new = (shepard ? ld(rho_shep_) : rho_old) + tdt * drho;
+  Sym6<T> c{T(1.0), T(1.0), T(1.0), T(0.0), T(0.0), T(0.0)};
+  if (corr) {
+    c = sph_correction(gamma, rho_new);
+    st(corr_[0], c.xx);
+    st(corr_[1], c.yy);
+    st(corr_[2], c.zz);
+    st(corr_[3], c.xy);
+    st(corr_[4], c.yz);
+    st(corr_[5], c.zx);
+  }
+  Sym6<T> s_new{T(0.0), T(0.0), T(0.0), T(0.0), T(0.0), T(0.0)};
+  if (mc.shear > 0.0)
+    s_new = sph_stress_update(s_old, sph_velocity_gradient(n, c, rho_new), T(mc.shear), tdt);
+  const T p_new = sph_pressure(mc, rho_new, rho0);
+  const Sym6<T> sr_old = sigma_over_rho2(s_old, p_old, rho_old);
+  const Sym6<T> sr_new = sigma_over_rho2(s_new, p_new, rho_new);
+  const Sym6<T> nc = corr ? sym(mul_sym(n, c)) : sym(n);
+  const T de = ddot(T(0.5) * (sr_old + sr_new), nc);
+  const T e_new = e_old + tdt * de;
+  st(p.drho, drho);
+  st(p.rho, rho_new);
+  st(p.p, p_new);
+  st(p.sxx, s_new.xx);
+  st(p.syy, s_new.yy);
+  st(p.szz, s_new.zz);
+  st(p.sxy, s_new.xy);
+  st(p.syz, s_new.yz);
+  st(p.szx, s_new.zx);
+  st(p.e, e_new);
+  st(p.de, de);
+  {  // the codes of update_particle()
+    alignas(64) double r[kW], q[kW];
+    rho_new.store_aligned(r);
+    (p_new + e_new + s_new.xx + s_new.yy + s_new.zz + s_new.xy + s_new.yz + s_new.zx)
+        .store_aligned(q);
+    for (std::size_t l = 0; l < kW; ++l)
+      code[l] = !(r[l] > 0.0) || !std::isfinite(r[l]) ? kBadDensity
+                : !std::isfinite(q[l])                 ? kBadState
+                                                       : 0;
+  }
+  // derived(): sound speed and the records of the force pass (sr = sigma / rho^2 of the new
+  // state is sr_new)
+  const T cs = sph_sound_speed(mc, rho_new, rho0);
+  st(c_, cs);
+  Fields8 rb, rr;
+  if (corr) {
+    const Mat3<T> pk = sym_mul_sym(sr_new, c);
+    for (int k = 0; k < 3; ++k) {
+      rb.f[k] = pk.a[0][k];
+      rb.f[3 + k] = pk.a[1][k];
+    }
+    rb.f[6] = pk.a[2][0];
+    rb.f[7] = pk.a[2][1];
+    st(p22_, pk.a[2][2]);
+    rr.f[6] = rho_new;
+    rr.f[7] = cs;
+  } else {
+    rb.f[0] = rho_new;
+    rb.f[1] = cs;
+    put6(rb, 2, sr_new);
+  }
+  store8(rec_b_.data(), i, rb);
+  if (rec_r_.empty()) return;
+  Sym6<T> r{T(0.0), T(0.0), T(0.0), T(0.0), T(0.0), T(0.0)};
+  if (opt_.artificial_stress) {
+    const Sym6<T> sig{s_new.xx - p_new, s_new.yy - p_new, s_new.zz - p_new,
+                      s_new.xy,         s_new.yz,         s_new.zx};
+    r = sph_artificial_stress_lanes(sig, rho_new, opt_.art_eps);
+  }
+  put6(rr, 0, r);
+  if (!corr) {  // (rec_r_ exists: artificial stress on)
+    rr.f[6] = ld(inv_wref_);
+    rr.f[7] = T(0.0);
+  }
+  store8(rec_r_.data(), i, rr);
+}
+#endif
 
 int SphSystem::update_particle(std::size_t i, const SphRateSums<double>& s, double dt,
                                double rho_base, const BoundaryState* given) {

@@ -259,6 +259,11 @@ class SphSystem {
   void shepard_chunk(std::size_t c);
   template <SphKernel K>
   void boundary_chunk(std::size_t c, double dt_prev);
+  struct ChunkResult;
+  // the update of the particles [b, e) the rate pass marked in upd_, from rsum_: batches of
+  // one material in lanes (update_lanes), the rest one by one (update_particle)
+  void update_chunk(std::size_t b, std::size_t e, double dt, bool shepard, ChunkResult& res);
+  void update_lanes(std::size_t i, double dt, bool shepard, int* code);
   struct BoundaryState {
     double rho;
     Sym6<double> s;
@@ -306,6 +311,10 @@ class SphSystem {
   // the pairs of each list inside the kernel support at this cycle's positions (written by the
   // rate pass at the particle's list offset, count act_cnt_; -1: use the full list)
   std::vector<std::int32_t> act_idx_, act_cnt_;
+  // the rate pass's pair sums of this cycle, N (9, row-major) then Gamma (6, Voigt), and
+  // whether the particle takes the regular update (engine/sph.cpp, update_chunk)
+  std::array<AlignedVector<double>, 15> rsum_;
+  std::vector<std::uint8_t> upd_;
   std::array<AlignedVector<double>, 6> corr_;  // order-1 correction C (Voigt), this cycle
   AlignedVector<double> p22_;                  // P_zz of P = sr C
   // R of the last cycle, for the trapezoid of the artificial stress power: the one array that

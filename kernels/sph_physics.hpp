@@ -170,18 +170,23 @@ BLUNT_HD inline Sym6<T> sym_inverse(const Sym6<T>& g, T& det) {
 // The order-1 correction matrix C_i = rho_i Gamma_i^-1 (dimensionless, I in the bulk of a
 // regular lattice up to the kernel's moment error), where Gamma is well conditioned (det >
 // 1e-3 (tr/3)^3, i.e. no direction with less than ~1/10 of the bulk second moment), else I.
-BLUNT_HD inline Sym6<double> sph_correction(const Sym6<double>& gamma, double rho) {
-  double det = 0.0;
-  const Sym6<double> gi = sym_inverse(gamma, det);
-  const double t = (gamma.xx + gamma.yy + gamma.zz) * (1.0 / 3.0);
-  if (t > 0.0 && det > 1e-3 * t * t * t) return rho * gi;
-  return {1.0, 1.0, 1.0, 0.0, 0.0, 0.0};
+template <class T>
+BLUNT_HD inline Sym6<T> sph_correction(const Sym6<T>& gamma, const T& rho) {
+  using blunt::math::select;
+  T det(0.0);
+  const Sym6<T> gi = sym_inverse(gamma, det);
+  const T t = (gamma.xx + gamma.yy + gamma.zz) * T(1.0 / 3.0);
+  const auto ok = (t > T(0.0)) & (det > T(1e-3) * t * t * t);
+  const Sym6<T> c = rho * gi;
+  return {select(ok, c.xx, T(1.0)), select(ok, c.yy, T(1.0)), select(ok, c.zz, T(1.0)),
+          select(ok, c.xy, T(0.0)), select(ok, c.yz, T(0.0)), select(ok, c.zx, T(0.0))};
 }
 
 // N C (C symmetric).
-BLUNT_HD inline Mat3<double> mul_sym(const Mat3<double>& n, const Sym6<double>& c) {
-  const double g[3][3] = {{c.xx, c.xy, c.zx}, {c.xy, c.yy, c.yz}, {c.zx, c.yz, c.zz}};
-  Mat3<double> r;
+template <class T>
+BLUNT_HD inline Mat3<T> mul_sym(const Mat3<T>& n, const Sym6<T>& c) {
+  const T g[3][3] = {{c.xx, c.xy, c.zx}, {c.xy, c.yy, c.yz}, {c.zx, c.yz, c.zz}};
+  Mat3<T> r;
   for (int a = 0; a < 3; ++a)
     for (int b = 0; b < 3; ++b)
       r.a[a][b] = n.a[a][0] * g[0][b] + n.a[a][1] * g[1][b] + n.a[a][2] * g[2][b];
@@ -189,10 +194,11 @@ BLUNT_HD inline Mat3<double> mul_sym(const Mat3<double>& n, const Sym6<double>& 
 }
 
 // sr C (both symmetric; the product is not).
-BLUNT_HD inline Mat3<double> sym_mul_sym(const Sym6<double>& s, const Sym6<double>& c) {
-  const double a[3][3] = {{s.xx, s.xy, s.zx}, {s.xy, s.yy, s.yz}, {s.zx, s.yz, s.zz}};
-  const double g[3][3] = {{c.xx, c.xy, c.zx}, {c.xy, c.yy, c.yz}, {c.zx, c.yz, c.zz}};
-  Mat3<double> r;
+template <class T>
+BLUNT_HD inline Mat3<T> sym_mul_sym(const Sym6<T>& s, const Sym6<T>& c) {
+  const T a[3][3] = {{s.xx, s.xy, s.zx}, {s.xy, s.yy, s.yz}, {s.zx, s.yz, s.zz}};
+  const T g[3][3] = {{c.xx, c.xy, c.zx}, {c.xy, c.yy, c.yz}, {c.zx, c.yz, c.zz}};
+  Mat3<T> r;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
       r.a[i][j] = a[i][0] * g[0][j] + a[i][1] * g[1][j] + a[i][2] * g[2][j];
@@ -200,11 +206,11 @@ BLUNT_HD inline Mat3<double> sym_mul_sym(const Sym6<double>& s, const Sym6<doubl
 }
 
 // L_i = N_i C_i / rho_i (1/s); C = I without the correction.
-BLUNT_HD inline Mat3<double> sph_velocity_gradient(const Mat3<double>& n, const Sym6<double>& c,
-                                                   double rho) {
-  const Mat3<double> nc = mul_sym(n, c);
-  const double ir = 1.0 / rho;
-  Mat3<double> l;
+template <class T>
+BLUNT_HD inline Mat3<T> sph_velocity_gradient(const Mat3<T>& n, const Sym6<T>& c, const T& rho) {
+  const Mat3<T> nc = mul_sym(n, c);
+  const T ir = T(1.0) / rho;
+  Mat3<T> l;
   for (int a = 0; a < 3; ++a)
     for (int b = 0; b < 3; ++b) l.a[a][b] = nc.a[a][b] * ir;
   return l;
@@ -227,19 +233,44 @@ BLUNT_HD inline Sym6<T> sph_stress_update(const Sym6<T>& s_old, const Mat3<T>& l
 // equation of state
 
 // Pressure (Pa) at density rho for reference density rho0 (kg/m^3).
-BLUNT_HD inline double sph_pressure(const SphMaterialConst& m, double rho, double rho0) {
+// (T: double, or lanes of particles of one material)
+template <class T>
+BLUNT_HD inline T sph_pressure(const SphMaterialConst& m, const T& rho, const T& rho0) {
+  using blunt::math::pow;
   if (m.eos == SphEos::Tait) {
-    const double b = rho0 * m.c0_sq / m.tait_gamma;
-    return b * (blunt::math::pow(rho / rho0, m.tait_gamma) - 1.0);
+    const T b = rho0 * T(m.c0_sq) / T(m.tait_gamma);
+    return b * (pow(rho / rho0, T(m.tait_gamma)) - T(1.0));
   }
-  return m.c0_sq * (rho - rho0);
+  return T(m.c0_sq) * (rho - rho0);
 }
 
 // Sound speed (m/s): sqrt(dp/drho + 4/3 G / rho).
-BLUNT_HD inline double sph_sound_speed(const SphMaterialConst& m, double rho, double rho0) {
-  double dp = m.c0_sq;
-  if (m.eos == SphEos::Tait) dp = m.c0_sq * blunt::math::pow(rho / rho0, m.tait_gamma - 1.0);
-  return blunt::math::sqrt(dp + (4.0 / 3.0) * m.shear / rho);
+template <class T>
+BLUNT_HD inline T sph_sound_speed(const SphMaterialConst& m, const T& rho, const T& rho0) {
+  using blunt::math::pow;
+  using blunt::math::sqrt;
+  T dp(m.c0_sq);
+  if (m.eos == SphEos::Tait) dp = T(m.c0_sq) * pow(rho / rho0, T(m.tait_gamma - 1.0));
+  return sqrt(dp + T((4.0 / 3.0) * m.shear) / rho);
+}
+
+// sigma^+ of an indefinite sigma with ascending eigenvalues e0 < 0 < e2 (e1 either side): the
+// Newton interpolation of max(x, 0) on the nodes (e0, e2, e1), the node order of
+// kernels/eigen_sym3.hpp: f(x0) = 0, f(x1) = x1, f(x2) = max(x2, 0), slopes 0 and 1.
+template <class T>
+BLUNT_HD inline Sym6<T> sph_positive_part(const Sym6<T>& sigma, const T& e0, const T& e1,
+                                          const T& e2) {
+  using blunt::math::max;
+  const T z(0.0);
+  const T x0 = e0, x1 = e2, x2 = e1;
+  T d0, d1, d2;
+  newton_coefficients(x0, x1, x2, z, x1, max(x2, z), z, T(1.0), z, d0, d1, d2);
+  const Sym6<T> a0{sigma.xx - x0, sigma.yy - x0, sigma.zz - x0, sigma.xy, sigma.yz, sigma.zx};
+  const Sym6<T> a1{sigma.xx - x1, sigma.yy - x1, sigma.zz - x1, sigma.xy, sigma.yz, sigma.zx};
+  const Sym6<T> a01 = sym_product(a0, a1);
+  return {d0 + d1 * a0.xx + d2 * a01.xx, d0 + d1 * a0.yy + d2 * a01.yy,
+          d0 + d1 * a0.zz + d2 * a01.zz, d1 * a0.xy + d2 * a01.xy,
+          d1 * a0.yz + d2 * a01.yz,      d1 * a0.zx + d2 * a01.zx};
 }
 
 // Artificial stress R_i = -eps / rho^2 sigma^+ (Pa m^6/kg^2), sigma^+ = sum_a max(sigma_a, 0) n_a
@@ -269,17 +300,46 @@ BLUNT_HD inline Sym6<double> sph_artificial_stress(const Sym6<double>& sigma_in,
   sym3_eigenvalues(sigma, e0, e1, e2);
   if (e2 <= 0.0) return {0, 0, 0, 0, 0, 0};  // no tension: nothing to correct
   if (e0 >= 0.0) return k * sigma;           // all principal stresses tensile: sigma^+ = sigma
-  const double x0 = e0, x1 = e2, x2 = e1;    // the node order of kernels/eigen_sym3.hpp
-  // f(x0) = 0 (x0 < 0), f(x1) = x1 (x1 > 0); f(x2) = max(x2, 0); slopes 0 and 1
-  double d0, d1, d2;
-  newton_coefficients(x0, x1, x2, 0.0, x1, x2 > 0.0 ? x2 : 0.0, 0.0, 1.0, 0.0, d0, d1, d2);
-  const Sym6<double> a0{sigma.xx - x0, sigma.yy - x0, sigma.zz - x0, sigma.xy, sigma.yz, sigma.zx};
-  const Sym6<double> a1{sigma.xx - x1, sigma.yy - x1, sigma.zz - x1, sigma.xy, sigma.yz, sigma.zx};
-  const Sym6<double> a01 = sym_product(a0, a1);
-  const Sym6<double> pos{d0 + d1 * a0.xx + d2 * a01.xx, d0 + d1 * a0.yy + d2 * a01.yy,
-                         d0 + d1 * a0.zz + d2 * a01.zz, d1 * a0.xy + d2 * a01.xy,
-                         d1 * a0.yz + d2 * a01.yz,      d1 * a0.zx + d2 * a01.zx};
-  return k * pos;
+  return k * sph_positive_part(sigma, e0, e1, e2);
+}
+
+// The same in lanes, branch free (T = xsimd::batch<double>; T = double works too): every lane
+// takes the eigenvalue path and the cases of sph_artificial_stress() are selected in its order,
+// so a definite stress gives the same bits; elsewhere the library acos of the lanes may differ
+// from the scalar one in the last bits.
+template <class T>
+BLUNT_HD inline Sym6<T> sph_artificial_stress_lanes(const Sym6<T>& sigma_in, const T& rho,
+                                                    double eps) {
+  using namespace blunt::math;
+  const T z(0.0);
+  const T v[6] = {sigma_in.xx, sigma_in.yy, sigma_in.zz, sigma_in.xy, sigma_in.yz, sigma_in.zx};
+  T s = z;
+  for (int i = 0; i < 6; ++i) s = max(s, select(v[i] < z, -v[i], v[i]));
+  const auto nonzero = s > z;
+  const T inv_s = T(1.0) / select(nonzero, s, T(1.0));
+  const Sym6<T> sigma = inv_s * sigma_in;
+  const T k = T(-eps) * s / (rho * rho);
+  const T m2 = sigma.xx * sigma.yy - sigma.xy * sigma.xy;
+  const T det = sigma.xx * (sigma.yy * sigma.zz - sigma.yz * sigma.yz) -
+                sigma.xy * (sigma.xy * sigma.zz - sigma.yz * sigma.zx) +
+                sigma.zx * (sigma.xy * sigma.yz - sigma.yy * sigma.zx);
+  const auto neg_def = (m2 > z) & (sigma.xx < z) & (det < z);
+  const auto pos_def = (m2 > z) & (sigma.xx > z) & (det > z);
+  T e0, e1, e2;
+  sym3_eigenvalues(sigma, e0, e1, e2);
+  const Sym6<T> pos = sph_positive_part(sigma, e0, e1, e2);
+  // the scalar function's cases, the earlier one winning: not nonzero, negative definite,
+  // positive definite, no tension (e2 <= 0), all tension (e0 >= 0), the general case
+  const Sym6<T> r = k * pos, kall = k * sigma;
+  const auto all = (e0 >= z) | pos_def;
+  const auto none = (e2 <= z) | neg_def | !nonzero;
+  const auto pick = [&](const T& gen, const T& a) {
+    return select(none & !pos_def, z, select(all, a, gen));
+  };
+  // (a positive-definite lane is never "none" by its eigenvalues except through rounding; the
+  // scalar function returns k sigma there before it computes any eigenvalue)
+  return {pick(r.xx, kall.xx), pick(r.yy, kall.yy), pick(r.zz, kall.zz),
+          pick(r.xy, kall.xy), pick(r.yz, kall.yz), pick(r.zx, kall.zx)};
 }
 
 // ---------------------------------------------------------------------------------------------

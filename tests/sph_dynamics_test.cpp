@@ -18,6 +18,7 @@
 #include "engine/error.hpp"
 #include "engine/executor.hpp"
 #include "engine/particles.hpp"
+#include "engine/simd.hpp"
 #include "engine/sph.hpp"
 #include "kernels/sph_physics.hpp"
 #include "scenes/particle_fill.hpp"
@@ -435,6 +436,76 @@ TEST(SphDynamics, ArtificialStressIsThePositivePart) {
     EXPECT_NEAR(r.yz, ref(1, 2), 1e-9 * scale) << t;
     EXPECT_NEAR(r.zx, ref(2, 0), 1e-9 * scale) << t;
   }
+}
+
+// The branch-free lane form of the artificial stress (the rate pass's batches of 8 particles)
+// selects the scalar function's cases in its order: with T = double it gives the scalar bits for
+// every stress; in SIMD lanes the same bits for the definite and zero stresses (no library
+// function on that path) and the same values to round-off where the lanes' acos is used.
+TEST(SphDynamics, ArtificialStressLanesEqualTheScalarFunction) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1e4, 1e4);
+  const double rho = 1050.0, eps = 0.3;
+  std::vector<Sym6<double>> cases;
+  for (int t = 0; t < 400; ++t) {
+    Sym6<double> s{u(rng), u(rng), u(rng), u(rng), u(rng), u(rng)};
+    if (t % 8 == 1) s = {3e3 + std::abs(s.xx), 3e3 + std::abs(s.yy), 3e3 + std::abs(s.zz),
+                         0.1 * s.xy, 0.1 * s.yz, 0.1 * s.zx};  // tension: positive definite
+    if (t % 8 == 2) s = {-3e3 - std::abs(s.xx), -3e3 - std::abs(s.yy), -3e3 - std::abs(s.zz),
+                         0.1 * s.xy, 0.1 * s.yz, 0.1 * s.zx};  // compression
+    if (t % 8 == 3) s = {2e3, 2e3, -1e3, 0, 0, 0};             // repeated eigenvalue
+    if (t % 8 == 4) s = {0, 0, 0, 0, 0, 0};
+    if (t % 8 == 5) s = 1e-120 * s;                            // tiny (its minors underflow)
+    cases.push_back(s);
+  }
+  int definite = 0;
+  for (const Sym6<double>& s : cases) {
+    const Sym6<double> a = sph_artificial_stress(s, rho, eps);
+    const Sym6<double> b = sph_artificial_stress_lanes(s, rho, eps);
+    const double va[6] = {a.xx, a.yy, a.zz, a.xy, a.yz, a.zx};
+    const double vb[6] = {b.xx, b.yy, b.zz, b.xy, b.yz, b.zx};
+    for (int k = 0; k < 6; ++k) ASSERT_EQ(std::memcmp(&va[k], &vb[k], 8), 0) << k;
+    const double m2 = s.xx * s.yy - s.xy * s.xy;
+    definite += m2 > 0.0 && std::abs(s.xx) > 2e3 ? 1 : 0;
+  }
+  EXPECT_GT(definite, 50);
+#if BLUNT_ENABLE_SIMD
+  using B = simd::Batch;
+  constexpr std::size_t w = simd::kLanes;
+  for (std::size_t c0 = 0; c0 + w <= cases.size(); c0 += w) {
+    alignas(64) double in[6][w];
+    for (std::size_t l = 0; l < w; ++l) {
+      const Sym6<double>& s = cases[c0 + l];
+      const double v[6] = {s.xx, s.yy, s.zz, s.xy, s.yz, s.zx};
+      for (int k = 0; k < 6; ++k) in[k][l] = v[k];
+    }
+    const Sym6<B> sb{B::load_aligned(in[0]), B::load_aligned(in[1]), B::load_aligned(in[2]),
+                     B::load_aligned(in[3]), B::load_aligned(in[4]), B::load_aligned(in[5])};
+    const Sym6<B> rb = sph_artificial_stress_lanes(sb, B(rho), eps);
+    alignas(64) double out[6][w];
+    rb.xx.store_aligned(out[0]);
+    rb.yy.store_aligned(out[1]);
+    rb.zz.store_aligned(out[2]);
+    rb.xy.store_aligned(out[3]);
+    rb.yz.store_aligned(out[4]);
+    rb.zx.store_aligned(out[5]);
+    for (std::size_t l = 0; l < w; ++l) {
+      const Sym6<double>& s = cases[c0 + l];
+      const Sym6<double> a = sph_artificial_stress(s, rho, eps);
+      const double va[6] = {a.xx, a.yy, a.zz, a.xy, a.yz, a.zx};
+      double smax = 0.0;
+      for (const double v : {s.xx, s.yy, s.zz, s.xy, s.yz, s.zx}) smax = std::max(smax, std::abs(v));
+      const double tol = 1e-13 * eps * smax / (rho * rho);
+      const bool exact = (c0 + l) % 8 == 1 || (c0 + l) % 8 == 2 || (c0 + l) % 8 == 4;
+      for (int k = 0; k < 6; ++k) {
+        if (exact)
+          EXPECT_EQ(std::memcmp(&va[k], &out[k][l], 8), 0) << c0 + l << " " << k;
+        else
+          EXPECT_NEAR(out[k][l], va[k], tol) << c0 + l << " " << k;
+      }
+    }
+  }
+#endif
 }
 
 // R is positively homogeneous in sigma: a stress scaled down to 1e-105 Pa (a particle at rest
