@@ -402,6 +402,8 @@ void SphSystem::initialize(Executor& ex) {
   p22_.assign(opt_.gradient_correction ? n : 0, 0.0);
   for (auto& a : rsum_) a.assign(n, 0.0);
   upd_.assign(n, 0);
+  dt_mu_.assign(n, 0.0);
+  dt_a2_.assign(n, 0.0);
   chunk_.assign(num_chunks(), ChunkResult{});
   last_perm_.reserve(n);
   inv_perm_.resize(n);
@@ -1118,9 +1120,11 @@ void SphSystem::force_chunk(std::size_t c, double dt) {
   constexpr bool art = Art;
   const int art_n = opt_.art_n;
   const SphPairConst pcst = pair_;
+  constexpr double kSkip = std::numeric_limits<double>::quiet_NaN();  // no time step
   for (std::size_t i = b; i < e; ++i) {
     if (kind_[i] == kImage) {
       p.fx[i] = p.fy[i] = p.fz[i] = 0.0;
+      dt_mu_[i] = kSkip;
       continue;
     }
     // particle i: its records broadcast to the lanes
@@ -1262,10 +1266,33 @@ void SphSystem::force_chunk(std::size_t c, double dt) {
         res.bad_result = static_cast<std::int64_t>(i);
         res.result_code = kBadForce;
       }
+      dt_mu_[i] = kSkip;
       continue;
     }
-    const double a_norm = kind_[i] == kFree ? std::sqrt(ax * ax + ay * ay + az * az) : 0.0;
-    const double dti = sph_time_step(ph[i], pc[i], mu_max, a_norm, pcst, opt_.cfl, opt_.force_dt);
+    dt_mu_[i] = mu_max;
+    dt_a2_[i] = kind_[i] == kFree ? ax * ax + ay * ay + az * az : 0.0;
+  }
+  // the time steps of the chunk's particles, in lanes (why: the square roots and divisions of
+  // one particle at a time were 4 % of the force pass); the first smallest in particle order
+  std::size_t i = b;
+#if BLUNT_ENABLE_SIMD
+  for (; i + kW <= e; i += kW) {
+    const Lane dti = sph_time_step(Lane::load_unaligned(ph + i), Lane::load_unaligned(pc + i),
+                                   Lane::load_unaligned(dt_mu_.data() + i),
+                                   xsimd::sqrt(Lane::load_unaligned(dt_a2_.data() + i)), pcst,
+                                   opt_.cfl, opt_.force_dt);
+    alignas(64) double d[kW];
+    dti.store_aligned(d);
+    for (std::size_t l = 0; l < kW; ++l)
+      if (d[l] < res.dt_min) {  // (a skipped particle's NaN never is)
+        res.dt_min = d[l];
+        res.dt_arg = static_cast<std::int64_t>(i + l);
+      }
+  }
+#endif
+  for (; i < e; ++i) {
+    const double dti = sph_time_step(ph[i], pc[i], dt_mu_[i], std::sqrt(dt_a2_[i]), pcst,
+                                     opt_.cfl, opt_.force_dt);
     if (dti < res.dt_min) {
       res.dt_min = dti;
       res.dt_arg = static_cast<std::int64_t>(i);

@@ -315,6 +315,9 @@ class SphSystem {
   // whether the particle takes the regular update (engine/sph.cpp, update_chunk)
   std::array<AlignedVector<double>, 15> rsum_;
   std::vector<std::uint8_t> upd_;
+  // the force pass's max |mu_ij| (NaN: no time step) and |a|^2 per particle, for the time
+  // steps at the end of each chunk
+  AlignedVector<double> dt_mu_, dt_a2_;
   std::array<AlignedVector<double>, 6> corr_;  // order-1 correction C (Voigt), this cycle
   AlignedVector<double> p22_;                  // P_zz of P = sr C
   // R of the last cycle, for the trapezoid of the artificial stress power: the one array that

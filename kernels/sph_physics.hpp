@@ -402,13 +402,17 @@ BLUNT_HD inline T sph_tensile_factor(const T& w, const T& inv_wref, int n) {
 }
 
 // Particle time step (s): cfl h / (c + 1.2 (alpha c + beta mu_max)), and with kf > 0 also
-// kf sqrt(h / |a|).
-BLUNT_HD inline double sph_time_step(double h, double c, double mu_max, double acc_norm,
-                                     const SphPairConst& pc, double cfl, double kf) {
-  double dt = cfl * h / (c + 1.2 * (pc.alpha * c + pc.beta * mu_max));
-  if (kf > 0.0 && acc_norm > 0.0) {
-    const double dt_f = kf * blunt::math::sqrt(h / acc_norm);
-    dt = dt_f < dt ? dt_f : dt;
+// kf sqrt(h / |a|) where |a| > 0. T: double or lanes (the same operations: the same bits).
+template <class T>
+BLUNT_HD inline T sph_time_step(const T& h, const T& c, const T& mu_max, const T& acc_norm,
+                                const SphPairConst& pc, double cfl, double kf) {
+  using blunt::math::select;
+  using blunt::math::sqrt;
+  T dt = T(cfl) * h / (c + T(1.2) * (T(pc.alpha) * c + T(pc.beta) * mu_max));
+  if (kf > 0.0) {
+    // (|a| = 0 gives h / 0 = inf, never below dt)
+    const T dt_f = T(kf) * sqrt(h / acc_norm);
+    dt = select((acc_norm > T(0.0)) & (dt_f < dt), dt_f, dt);
   }
   return dt;
 }
