@@ -76,6 +76,29 @@ struct Gather {
 #endif
 };
 BLUNT_FORCE_INLINE double hsum(const Lane& b) { return xsimd::hadd(b); }
+// out[k] = hsum(v[k]) for k < 8, bit for bit: on AVX-512 one transposed reduction (21 shuffles
+// and adds for the 8 sums, against about 6 each) with xsimd::hadd's tree, ((x0 + x4) + (x2 +
+// x6)) + ((x1 + x5) + (x3 + x7)) (why: the 15 sums of the rate pass and 8 of the force pass per
+// particle)
+BLUNT_FORCE_INLINE void hsum8(const Lane* v, double* out) {
+#if defined(__AVX512F__)
+  // offset 4: row pairs (0,2) (4,6) (1,3) (5,7), each row's x_i + x_{i+4} in one 256-bit half
+  const auto half = [](const Lane& a, const Lane& b) {
+    return _mm512_add_pd(_mm512_shuffle_f64x2(a, b, 0x44), _mm512_shuffle_f64x2(a, b, 0xEE));
+  };
+  const __m512d p02 = half(v[0], v[2]), p46 = half(v[4], v[6]);
+  const __m512d p13 = half(v[1], v[3]), p57 = half(v[5], v[7]);
+  // offset 2: rows (0 2 4 6) and (1 3 5 7), each row's pair (r0 + r2, r1 + r3) in a 128-bit lane
+  const __m512d qe = _mm512_add_pd(_mm512_shuffle_f64x2(p02, p46, 0x88),
+                                   _mm512_shuffle_f64x2(p02, p46, 0xDD));
+  const __m512d qo = _mm512_add_pd(_mm512_shuffle_f64x2(p13, p57, 0x88),
+                                   _mm512_shuffle_f64x2(p13, p57, 0xDD));
+  // offset 1: lane 2j row 2j, lane 2j + 1 row 2j + 1
+  _mm512_storeu_pd(out, _mm512_add_pd(_mm512_unpacklo_pd(qe, qo), _mm512_unpackhi_pd(qe, qo)));
+#else
+  for (std::size_t k = 0; k < 8; ++k) out[k] = hsum(v[k]);
+#endif
+}
 // Bit l set where lane l of the comparison holds.
 inline unsigned lane_mask(const xsimd::batch_bool<double>& b) {
 #if defined(__AVX512F__)
@@ -201,6 +224,9 @@ struct Gather {
   double operator()(const double* base) const { return base[j]; }
 };
 inline double hsum(double b) { return b; }
+inline void hsum8(const double* v, double* out) {
+  for (std::size_t k = 0; k < 8; ++k) out[k] = v[k];
+}
 inline double hmax(double b) { return b; }
 inline unsigned lane_mask(bool b) { return b ? 1u : 0u; }
 struct Fields8 {
@@ -852,21 +878,14 @@ void SphSystem::rate_chunk(std::size_t c, double dt, bool shepard) {
     act_cnt_[i] = static_cast<std::int32_t>(n_act);
     // the sums for update_chunk() below (why not the update here: it runs in lanes there, 8
     // particles at a time; one by one it was 14 % of the SPH cycle, BM_SphCycle/26100/1)
-    rsum_[0][i] = hsum(n00);
-    rsum_[1][i] = hsum(n01);
-    rsum_[2][i] = hsum(n02);
-    rsum_[3][i] = hsum(n10);
-    rsum_[4][i] = hsum(n11);
-    rsum_[5][i] = hsum(n12);
-    rsum_[6][i] = hsum(n20);
-    rsum_[7][i] = hsum(n21);
-    rsum_[8][i] = hsum(n22);
-    rsum_[9][i] = corr ? hsum(gxx) : 0.0;
-    rsum_[10][i] = corr ? hsum(gyy) : 0.0;
-    rsum_[11][i] = corr ? hsum(gzz) : 0.0;
-    rsum_[12][i] = corr ? hsum(gxy) : 0.0;
-    rsum_[13][i] = corr ? hsum(gyz) : 0.0;
-    rsum_[14][i] = corr ? hsum(gzx) : 0.0;
+    {  // (without the correction the Gamma accumulators stay zero: their sums are 0)
+      const Lane v[16] = {n00, n01, n02, n10, n11, n12, n20, n21,
+                          n22, gxx, gyy, gzz, gxy, gyz, gzx, z};
+      alignas(64) double r[16];
+      hsum8(v, r);
+      hsum8(v + 8, r + 8);
+      for (std::size_t k = 0; k < 15; ++k) rsum_[k][i] = r[k];
+    }
     upd_[i] = 1;
   }
   update_chunk(b, e, dt, shepard, res);
@@ -1223,9 +1242,14 @@ void SphSystem::force_chunk(std::size_t c, double dt) {
             }
           }
         });
-    double ax = hsum(acc.acc.x), ay = hsum(acc.acc.y), az = hsum(acc.acc.z);
+    alignas(64) double red[8];
+    {
+      const Lane v[8] = {acc.acc.x, acc.acc.y, acc.acc.z, sax, say, saz, acc.heat, hart};
+      hsum8(v, red);
+    }
+    double ax = red[0], ay = red[1], az = red[2];
     {  // the i halves: P_i (or sr_i) sum_j a_j x_ij, R_i sum_j a_j f^n x_ij
-      const Vec3<double> sa{hsum(sax), hsum(say), hsum(saz)};
+      const Vec3<double> sa{red[3], red[4], red[5]};
       Vec3<double> ti;
       if constexpr (Corr) {
         Mat3<double> pi_;
@@ -1248,9 +1272,9 @@ void SphSystem::force_chunk(std::size_t c, double dt) {
       ay += ti.y;
       az += ti.z;
     }
-    double heat = -0.5 * hsum(acc.heat);
+    double heat = -0.5 * red[6];
     if constexpr (Art) {  // (R_{n-1} + R_n)/2 : F_i, and R_n kept for the next cycle
-      heat -= hsum(hart);
+      heat -= red[7];
       const double* rn = recr + 8 * i;
       for (std::size_t k = 0; k < 6; ++k) rs_prev_[k][i] = rn[k];
     }
