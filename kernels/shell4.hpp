@@ -333,7 +333,13 @@ BLUNT_HD inline T shell_point_update(const JohnsonCookParams& p, const ShellCont
   const T eps_rate = sqrt(T(2.0 / 3.0) * (dxx * dxx + dyy * dyy + dzz * dzz + T(2) * dxy * dxy));
   T& eps_p = s[ctl.layout.eps + k];
   T temp = ctl.layout.temp >= 0 ? s[ctl.layout.temp + k] : T(p.t_room);
+  const T eps_old = eps_p, temp_old = temp;
   jc_plane_stress_return(p, ctl.mod, sxx, syy, sxy, eps_p, eps_rate, temp);
+  // a failed point, or any point of an eroded shell, keeps the state it failed with (its return
+  // from zero stress would go on adding plastic strain; kernels/materials/johnson_cook.hpp)
+  const auto frozen = (eps_old >= T(p.eps_fail)) | (s[ctl.layout.alive] <= T(0));
+  eps_p = select(frozen, eps_old, eps_p);
+  temp = select(frozen, temp_old, temp);
   if (ctl.layout.temp >= 0) s[ctl.layout.temp + k] = temp;
   const T failed = jc_failed(p, eps_p);
   const T keep = (T(1) - failed) * s[ctl.layout.alive];

@@ -131,6 +131,39 @@ TEST(JohnsonCook, FailureStrainFlagsErosion) {
   EXPECT_EQ(jc_failed(p, 0.5), 1.0);
 }
 
+// An element strained past its failure strain erodes in that step and then keeps the plastic
+// strain and temperature it failed with, however much it is strained further; it carries no
+// stress. (The test fails without the freeze: the dead element's return from zero stress goes on
+// adding plastic strain, 0.15 per step here.)
+TEST(JohnsonCook, ErodedElementKeepsItsFailureState) {
+  JohnsonCookParams p = copper();
+  p.eps_fail = 0.3;
+  MaterialState<JohnsonCookParams, double> ms;
+  ms.v[0] = 0.0;
+  ms.v[1] = 1.0;
+  ms.v[2] = p.t_room;
+  const double dt = 1e-6;
+  const Sym6<double> d{1.5e5, -0.75e5, -0.75e5, 0.0, 0.0, 0.0};  // 0.15 strain per step, 1/s
+  Sym6<double> sig{0, 0, 0, 0, 0, 0};
+  int steps = 0;
+  while (ms.v[1] > 0.0 && steps < 100) {
+    sig = material_update(p, sig, d, dt, ms);
+    ++steps;
+  }
+  ASSERT_EQ(ms.v[1], 0.0);
+  ASSERT_LT(steps, 10);
+  const double eps_fail = ms.v[0], temp_fail = ms.v[2];
+  EXPECT_GE(eps_fail, p.eps_fail);
+  EXPECT_GT(temp_fail, p.t_room);  // it heated while it yielded
+  for (int k = 0; k < 20; ++k) {
+    sig = material_update(p, sig, d, dt, ms);
+    EXPECT_EQ(ms.v[0], eps_fail);
+    EXPECT_EQ(ms.v[2], temp_fail);
+    EXPECT_EQ(ms.v[1], 0.0);
+    EXPECT_EQ(sig.xx, 0.0);
+  }
+}
+
 // Scalar and SIMD lanes agree; pow and log come from different libraries in the two paths, so
 // the comparison is relative (about 1 ulp each), not bitwise.
 TEST(JohnsonCook, ScalarMatchesSimd) {

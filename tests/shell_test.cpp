@@ -791,6 +791,40 @@ TEST(ShellJohnsonCook, UniaxialFlowStressFollowsHardening) {
   EXPECT_GT(shell_max_plastic_strain(g, 2), 0.05);
 }
 
+// A Gauss point strained past the failure strain keeps the plastic strain and temperature it
+// failed with while it is strained further at a high rate (0.05 per step: its return from zero
+// stress yields every step, and without the freeze it kept adding plastic strain: the test
+// fails then), and carries no stress.
+TEST(ShellJohnsonCook, FailedPointKeepsItsFailureState) {
+  JohnsonCookParams p = jc_steel(0.2);
+  p.thermal = true;
+  p.cv = 450.0;
+  p.beta = 0.9;
+  p.t_room = 293.0;
+  p.t_melt = 1800.0;
+  p.m = 1.0;
+  ShellControl ctl;
+  ctl.nip = 1;
+  ctl.mod = shell_moduli(p);
+  ctl.layout = shell_layout(p, 1, false);
+  double st[kShellMaxState] = {};
+  shell_initial_state(p, ctl.layout, st);
+  const double dt = 1e-6, dxx = 5e4, dyy = -2.5e4;  // 1/s
+  int steps = 0;
+  while (shell_point_update(p, ctl, 0, st, dxx, dyy, 0.0, dt) == 0.0 && steps < 100) ++steps;
+  ASSERT_LT(steps, 100);
+  const double eps_fail = st[ctl.layout.eps], temp_fail = st[ctl.layout.temp];
+  EXPECT_GE(eps_fail, 0.2);
+  EXPECT_GT(temp_fail, p.t_room);
+  for (int k = 0; k < 20; ++k) {
+    EXPECT_EQ(shell_point_update(p, ctl, 0, st, dxx, dyy, 0.0, dt), 1.0);
+    EXPECT_EQ(st[ctl.layout.eps], eps_fail);
+    EXPECT_EQ(st[ctl.layout.temp], temp_fail);
+    EXPECT_EQ(st[2], 0.0);
+    EXPECT_EQ(st[3], 0.0);
+  }
+}
+
 TEST(ShellJohnsonCook, ErosionRemovesFailedShells) {
   Strip s = pulled_strip(jc_steel(0.04), 1.0);
   Model& m = *s.model;
@@ -802,6 +836,9 @@ TEST(ShellJohnsonCook, ErosionRemovesFailedShells) {
     eroded = s.solver->energy().num_eroded;
   }
   ASSERT_GT(eroded, 0) << "no shell eroded";
+  std::vector<double> eps_at_failure(g.num_elem, 0.0);  // of the shells eroded by now
+  for (std::size_t e = 0; e < g.num_elem; ++e)
+    if (!g.alive(e)) eps_at_failure[e] = shell_max_plastic_strain(g, e);
   for (int k = 0; k < 20; ++k) s.solver->step();
   const EnergyBalance eb = s.solver->energy();
   EXPECT_GT(eb.eroded, 0.0);
@@ -810,6 +847,9 @@ TEST(ShellJohnsonCook, ErosionRemovesFailedShells) {
     if (g.alive(e)) continue;
     ++dead;
     EXPECT_GE(shell_max_plastic_strain(g, e), 0.04);
+    if (eps_at_failure[e] > 0.0) {  // an eroded shell's state stays as it failed
+      EXPECT_EQ(shell_max_plastic_strain(g, e), eps_at_failure[e]);
+    }
     for (std::size_t k = 0; k < 4; ++k) {  // no forces, no moments
       const std::size_t i = g.corner_offset + k * g.num_pad + e;
       const std::size_t r = g.rot_corner_offset + k * g.num_pad + e;

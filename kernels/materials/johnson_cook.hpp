@@ -191,7 +191,15 @@ BLUNT_HD inline Sym6<T> material_update(const JohnsonCookParams& p, const Sym6<T
   const T eps_rate = sqrt(T(2.0 / 3.0) * ddot(dd, dd));
   T& temp = ms.v[2];
   if (!p.thermal) temp = T(p.t_room);  // not stored then (count() = 2)
+  const T eps_old = ms.v[0], temp_old = temp;
   const Sym6<T> s = jc_radial_return(p, trial, ms.v[0], eps_rate, temp);
+  // an eroded element keeps the plastic strain (and temperature) it failed with. Why: its lanes
+  // still run the return, from zero stress, and a dead element crushed by its neighbours had
+  // reached plastic strains of 2.5 to 138 in the HUByx-like case B (30 sternum-core bricks), a
+  // meaningless field in the output
+  const auto dead = ms.v[1] <= T(0);
+  ms.v[0] = select(dead, eps_old, ms.v[0]);
+  temp = select(dead, temp_old, temp);
   ms.v[1] = ms.v[1] * (T(1) - jc_failed(p, ms.v[0]));
   return ms.v[1] * s;
 }
