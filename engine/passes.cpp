@@ -61,16 +61,12 @@ inline void hex_lanes(Model& m, HexGroup& g, const Mat& mat, const HexControl& c
   const int n_state = g.state_count;
   double* state = g.mat_state.data() + g.state_index(0, e);
   if constexpr (MS::kCount > 0) {
-    if (n_state == MS::kCount) {
-      // why the fixed, unrolled count: the variable-length loop became a call to memcpy (and
-      // memset) with a vzeroupper, 3 % of the Ogden cycle (perf, BM_MaterialCycle/ogden)
+    // why the compile-time count, unrolled: a loop to n_state became a call to memcpy (and
+    // memset) with a vzeroupper inside the Ogden pass (perf put 3 % of BM_MaterialCycle/ogden
+    // on it)
 #pragma GCC unroll 32
-      for (int i = 0; i < MS::kCount; ++i) ms.v[i] = load_as<T>(state + i * kPad);
-    } else {
-#pragma GCC unroll 32
-      for (int i = 0; i < MS::kCount; ++i)
-        ms.v[i] = i < n_state ? load_as<T>(state + i * kPad) : T(0.0);
-    }
+    for (int i = 0; i < MS::kCount; ++i)
+      ms.v[i] = i < n_state ? load_as<T>(state + i * kPad) : T(0.0);
   }
   hex8_update(x, y, z, vx, vy, vz, mass, mat, ctl, st, ms, out);
   if constexpr (MS::kConst < MS::kCount)

@@ -192,15 +192,6 @@ BLUNT_FORCE_INLINE Fields8 fetch8(const double* rec, const Gather& g) {
 #endif
   return out;
 }
-// fields off .. off + 5 of f <- the Voigt components of v
-BLUNT_FORCE_INLINE void put6(Fields8& f, int off, const Sym6<Lane>& v) {
-  f.f[off] = v.xx;
-  f.f[off + 1] = v.yy;
-  f.f[off + 2] = v.zz;
-  f.f[off + 3] = v.xy;
-  f.f[off + 4] = v.yz;
-  f.f[off + 5] = v.zx;
-}
 // The inverse of fetch8: field k of the records i .. i + kW - 1 from f.f[k].
 BLUNT_FORCE_INLINE void store8(double* rec, std::size_t i, const Fields8& f) {
 #if defined(__AVX512F__)
@@ -480,56 +471,7 @@ void SphSystem::initialize(Executor& ex) {
   act_idx_.resize(nb_.num_entries());
 }
 
-void SphSystem::derived(std::size_t i) {
-  ParticleStore& p = ps_;
-  const SphMaterialConst& mc = mconst_[static_cast<std::size_t>(p.material[i])];
-  const Sym6<double> s{p.sxx[i], p.syy[i], p.szz[i], p.sxy[i], p.syz[i], p.szx[i]};
-  const double rho = p.rho[i];
-  const Sym6<double> sr = sigma_over_rho2(s, p.p[i], rho);
-  c_[i] = sph_sound_speed(mc, rho, p.rho0[i]);
-  double* rb = rec_b_.data() + 8 * i;
-  double* rr = rec_r_.empty() ? nullptr : rec_r_.data() + 8 * i;
-  if (opt_.gradient_correction) {
-    const Sym6<double> c{corr_[0][i], corr_[1][i], corr_[2][i],
-                         corr_[3][i], corr_[4][i], corr_[5][i]};
-    const Mat3<double> pk = sym_mul_sym(sr, c);
-    for (int k = 0; k < 3; ++k) {
-      rb[k] = pk.a[0][k];
-      rb[3 + k] = pk.a[1][k];
-    }
-    rb[6] = pk.a[2][0];
-    rb[7] = pk.a[2][1];
-    p22_[i] = pk.a[2][2];
-    rr[6] = rho;
-    rr[7] = c_[i];
-  } else {
-    rb[0] = rho;
-    rb[1] = c_[i];
-    rb[2] = sr.xx;
-    rb[3] = sr.yy;
-    rb[4] = sr.zz;
-    rb[5] = sr.xy;
-    rb[6] = sr.yz;
-    rb[7] = sr.zx;
-  }
-  if (opt_.artificial_stress) {
-    const double pr = p.p[i];
-    const Sym6<double> sig{s.xx - pr, s.yy - pr, s.zz - pr, s.xy, s.yz, s.zx};
-    const Sym6<double> r = sph_artificial_stress(sig, rho, opt_.art_eps);
-    rr[0] = r.xx;
-    rr[1] = r.yy;
-    rr[2] = r.zz;
-    rr[3] = r.xy;
-    rr[4] = r.yz;
-    rr[5] = r.zx;
-    if (!opt_.gradient_correction) {
-      rr[6] = inv_wref_[i];
-      rr[7] = 0.0;
-    }
-  } else if (rr) {
-    for (int k = 0; k < 6; ++k) rr[k] = 0.0;
-  }
-}
+void SphSystem::derived(std::size_t i) { derived_t<double>(i); }
 
 void SphSystem::sync_image_state() {
   ParticleStore& p = ps_;
@@ -759,6 +701,45 @@ void SphSystem::fail(std::size_t i, int code) const {
   throw SolverFailure(s.str(), cycle_, time_);
 }
 
+namespace {
+template <class T>
+constexpr std::size_t kWidth = std::is_same_v<T, double> ? 1 : kW;
+template <class T>
+BLUNT_FORCE_INLINE T ldv(const AlignedVector<double>& a, std::size_t i) {
+  if constexpr (std::is_same_v<T, double>)
+    return a[i];
+  else
+    return T::load_unaligned(a.data() + i);
+}
+template <class T>
+BLUNT_FORCE_INLINE void stv(AlignedVector<double>& a, std::size_t i, const T& v) {
+  if constexpr (std::is_same_v<T, double>)
+    a[i] = v;
+  else
+    v.store_unaligned(a.data() + i);
+}
+template <class T>
+BLUNT_FORCE_INLINE void to_array(const T& v, double* out) {
+  if constexpr (std::is_same_v<T, double>)
+    out[0] = v;
+  else
+    v.store_unaligned(out);
+}
+// the records i .. i + width - 1 of rec (8 doubles each) from the fields f[0..7]
+template <class T>
+BLUNT_FORCE_INLINE void store_records(double* rec, std::size_t i, const T* f) {
+  if constexpr (std::is_same_v<T, double>) {
+    for (std::size_t k = 0; k < 8; ++k) rec[8 * i + k] = f[k];
+  } else {
+#if BLUNT_ENABLE_SIMD
+    Fields8 r;
+    for (std::size_t k = 0; k < 8; ++k) r.f[k] = f[k];
+    store8(rec, i, r);
+#endif
+  }
+}
+}  // namespace
+
 // ---- passes
 // ---------------------------------------------------------------------------------------
 
@@ -916,8 +897,15 @@ void SphSystem::update_chunk(std::size_t b, std::size_t e, double dt, bool shepa
     for (std::size_t l = 0; l < kW; ++l)
       lanes = lanes && upd_[i + l] != 0 && p.material[i + l] == p.material[i];
     if (lanes) {
+      Mat3<Lane> n;
+      for (int a = 0; a < 3; ++a)
+        for (int c = 0; c < 3; ++c)
+          n.a[a][c] = ldv<Lane>(rsum_[static_cast<std::size_t>(3 * a + c)], i);
+      const Sym6<Lane> gamma{ldv<Lane>(rsum_[9], i),  ldv<Lane>(rsum_[10], i),
+                             ldv<Lane>(rsum_[11], i), ldv<Lane>(rsum_[12], i),
+                             ldv<Lane>(rsum_[13], i), ldv<Lane>(rsum_[14], i)};
       int code[kW];
-      update_lanes(i, dt, shepard, code);
+      update_t<Lane>(i, n, gamma, dt, ldv<Lane>(shepard ? rho_shep_ : p.rho, i), nullptr, code);
       for (std::size_t l = 0; l < kW; ++l) report(i + l, code[l]);
     } else {
       for (std::size_t l = 0; l < kW; ++l)
@@ -929,154 +917,140 @@ void SphSystem::update_chunk(std::size_t b, std::size_t e, double dt, bool shepa
     if (upd_[i] != 0) one(i);
 }
 
-#if BLUNT_ENABLE_SIMD
-// update_particle() (given == nullptr) and derived() for the kW particles [i, i + kW) of one
-// material, in lanes: the same operations in the same order, so the same bits, except where the
-// lanes call a library function (acos in the artificial stress of an indefinite stress, pow in
-// the Tait equation of state), whose last bits may differ from the scalar library's.
-void SphSystem::update_lanes(std::size_t i, double dt, bool shepard, int* code) {
-  using T = Lane;
+// ---- the particle update, one particle (T = double) or kW of one material (T = Lane) --------
+
+
+// c, records b and r, P_zz of the particles [i, i + width) from their rho, p, s and C. In lanes
+// the artificial stress is the branch-free form (kernels/sph_physics.hpp: the same bits for a
+// definite stress, round-off of the lanes' acos otherwise).
+template <class T>
+void SphSystem::derived_t(std::size_t i) {
   ParticleStore& p = ps_;
-  const auto ld = [i](const AlignedVector<double>& a) { return T::load_unaligned(a.data() + i); };
-  const auto st = [i](AlignedVector<double>& a, const T& v) { v.store_unaligned(a.data() + i); };
   const SphMaterialConst& mc = mconst_[static_cast<std::size_t>(p.material[i])];
-  const bool corr = opt_.gradient_correction;
-  Mat3<T> n;
-  for (int a = 0; a < 3; ++a)
-    for (int c = 0; c < 3; ++c) n.a[a][c] = ld(rsum_[static_cast<std::size_t>(3 * a + c)]);
-  const Sym6<T> gamma{ld(rsum_[9]), ld(rsum_[10]), ld(rsum_[11]),
-                      ld(rsum_[12]), ld(rsum_[13]), ld(rsum_[14])};
-  const T rho_old = ld(p.rho), p_old = ld(p.p), e_old = ld(p.e), rho0 = ld(p.rho0);
-  const Sym6<T> s_old{ld(p.sxx), ld(p.syy), ld(p.szz), ld(p.sxy), ld(p.syz), ld(p.szx)};
-  const T tdt(dt);
-  const T drho = -(n.a[0][0] + n.a[1][1] + n.a[2][2]);
-  const T rho_new = (shepard ? ld(rho_shep_) : rho_old) + tdt * drho;
-  Sym6<T> c{T(1.0), T(1.0), T(1.0), T(0.0), T(0.0), T(0.0)};
-  if (corr) {
-    c = sph_correction(gamma, rho_new);
-    st(corr_[0], c.xx);
-    st(corr_[1], c.yy);
-    st(corr_[2], c.zz);
-    st(corr_[3], c.xy);
-    st(corr_[4], c.yz);
-    st(corr_[5], c.zx);
-  }
-  Sym6<T> s_new{T(0.0), T(0.0), T(0.0), T(0.0), T(0.0), T(0.0)};
-  if (mc.shear > 0.0)
-    s_new = sph_stress_update(s_old, sph_velocity_gradient(n, c, rho_new), T(mc.shear), tdt);
-  const T p_new = sph_pressure(mc, rho_new, rho0);
-  const Sym6<T> sr_old = sigma_over_rho2(s_old, p_old, rho_old);
-  const Sym6<T> sr_new = sigma_over_rho2(s_new, p_new, rho_new);
-  const Sym6<T> nc = corr ? sym(mul_sym(n, c)) : sym(n);
-  const T de = ddot(T(0.5) * (sr_old + sr_new), nc);
-  const T e_new = e_old + tdt * de;
-  st(p.drho, drho);
-  st(p.rho, rho_new);
-  st(p.p, p_new);
-  st(p.sxx, s_new.xx);
-  st(p.syy, s_new.yy);
-  st(p.szz, s_new.zz);
-  st(p.sxy, s_new.xy);
-  st(p.syz, s_new.yz);
-  st(p.szx, s_new.zx);
-  st(p.e, e_new);
-  st(p.de, de);
-  {  // the codes of update_particle()
-    alignas(64) double r[kW], q[kW];
-    rho_new.store_aligned(r);
-    (p_new + e_new + s_new.xx + s_new.yy + s_new.zz + s_new.xy + s_new.yz + s_new.zx)
-        .store_aligned(q);
-    for (std::size_t l = 0; l < kW; ++l)
-      code[l] = !(r[l] > 0.0) || !std::isfinite(r[l]) ? kBadDensity
-                : !std::isfinite(q[l])                 ? kBadState
-                                                       : 0;
-  }
-  // derived(): sound speed and the records of the force pass (sr = sigma / rho^2 of the new
-  // state is sr_new)
-  const T cs = sph_sound_speed(mc, rho_new, rho0);
-  st(c_, cs);
-  Fields8 rb, rr;
-  if (corr) {
-    const Mat3<T> pk = sym_mul_sym(sr_new, c);
+  const Sym6<T> s{ldv<T>(p.sxx, i), ldv<T>(p.syy, i), ldv<T>(p.szz, i),
+                  ldv<T>(p.sxy, i), ldv<T>(p.syz, i), ldv<T>(p.szx, i)};
+  const T rho = ldv<T>(p.rho, i), pr = ldv<T>(p.p, i);
+  const Sym6<T> sr = sigma_over_rho2(s, pr, rho);
+  const T cs = sph_sound_speed(mc, rho, ldv<T>(p.rho0, i));
+  stv(c_, i, cs);
+  T rb[8], rr[8];
+  if (opt_.gradient_correction) {
+    const Sym6<T> c{ldv<T>(corr_[0], i), ldv<T>(corr_[1], i), ldv<T>(corr_[2], i),
+                    ldv<T>(corr_[3], i), ldv<T>(corr_[4], i), ldv<T>(corr_[5], i)};
+    const Mat3<T> pk = sym_mul_sym(sr, c);
     for (int k = 0; k < 3; ++k) {
-      rb.f[k] = pk.a[0][k];
-      rb.f[3 + k] = pk.a[1][k];
+      rb[k] = pk.a[0][k];
+      rb[3 + k] = pk.a[1][k];
     }
-    rb.f[6] = pk.a[2][0];
-    rb.f[7] = pk.a[2][1];
-    st(p22_, pk.a[2][2]);
-    rr.f[6] = rho_new;
-    rr.f[7] = cs;
+    rb[6] = pk.a[2][0];
+    rb[7] = pk.a[2][1];
+    stv(p22_, i, pk.a[2][2]);
+    rr[6] = rho;
+    rr[7] = cs;
   } else {
-    rb.f[0] = rho_new;
-    rb.f[1] = cs;
-    put6(rb, 2, sr_new);
+    rb[0] = rho;
+    rb[1] = cs;
+    store_sym(sr, rb + 2);
   }
-  store8(rec_b_.data(), i, rb);
+  store_records(rec_b_.data(), i, rb);
   if (rec_r_.empty()) return;
   Sym6<T> r{T(0.0), T(0.0), T(0.0), T(0.0), T(0.0), T(0.0)};
   if (opt_.artificial_stress) {
-    const Sym6<T> sig{s_new.xx - p_new, s_new.yy - p_new, s_new.zz - p_new,
-                      s_new.xy,         s_new.yz,         s_new.zx};
-    r = sph_artificial_stress_lanes(sig, rho_new, opt_.art_eps);
+    const Sym6<T> sig{s.xx - pr, s.yy - pr, s.zz - pr, s.xy, s.yz, s.zx};
+    if constexpr (std::is_same_v<T, double>)
+      r = sph_artificial_stress(sig, rho, opt_.art_eps);
+    else
+      r = sph_artificial_stress_lanes(sig, rho, opt_.art_eps);
   }
-  put6(rr, 0, r);
-  if (!corr) {  // (rec_r_ exists: artificial stress on)
-    rr.f[6] = ld(inv_wref_);
-    rr.f[7] = T(0.0);
+  store_sym(r, rr);
+  if (!opt_.gradient_correction) {  // (rec_r_ exists: artificial stress on)
+    rr[6] = ldv<T>(inv_wref_, i);
+    rr[7] = T(0.0);
   }
-  store8(rec_r_.data(), i, rr);
+  store_records(rec_r_.data(), i, rr);
 }
-#endif
+
+// The particles [i, i + width) from their pair sums n (N) and gamma (Gamma): density, C, stress,
+// pressure, energy, then derived_t(); code[l]: 0, kBadDensity or kBadState. given (one particle
+// only): the boundary extrapolation's density and stress instead of the integrated ones. In
+// lanes the operations are those of one particle, in its order: the same bits, except where a
+// lane calls a library function (acos, kernels/sph_physics.hpp; pow of the Tait equation of
+// state).
+template <class T>
+void SphSystem::update_t(std::size_t i, const Mat3<T>& n, const Sym6<T>& gamma, double dt,
+                         const T& rho_base, const BoundaryState* given, int* code) {
+  // the particle alone reads and writes its rho, p, s, e in the pass that calls this
+  ParticleStore& p = ps_;
+  const T rho_old = ldv<T>(p.rho, i), p_old = ldv<T>(p.p, i), e_old = ldv<T>(p.e, i);
+  const Sym6<T> s_old{ldv<T>(p.sxx, i), ldv<T>(p.syy, i), ldv<T>(p.szz, i),
+                      ldv<T>(p.sxy, i), ldv<T>(p.syz, i), ldv<T>(p.szx, i)};
+  const SphMaterialConst& mc = mconst_[static_cast<std::size_t>(p.material[i])];
+  const T tdt(dt);
+  const T drho = -(n.a[0][0] + n.a[1][1] + n.a[2][2]);
+  T rho_new = rho_base + tdt * drho;
+  if constexpr (std::is_same_v<T, double>)
+    if (given) rho_new = given->rho;
+  Sym6<T> c{T(1.0), T(1.0), T(1.0), T(0.0), T(0.0), T(0.0)};
+  if (opt_.gradient_correction) {
+    c = sph_correction(gamma, rho_new);
+    stv(corr_[0], i, c.xx);
+    stv(corr_[1], i, c.yy);
+    stv(corr_[2], i, c.zz);
+    stv(corr_[3], i, c.xy);
+    stv(corr_[4], i, c.yz);
+    stv(corr_[5], i, c.zx);
+  }
+  Sym6<T> s_new{T(0.0), T(0.0), T(0.0), T(0.0), T(0.0), T(0.0)};
+  if (mc.shear > 0.0) {
+    bool from_given = false;
+    if constexpr (std::is_same_v<T, double>) {
+      if (given) {
+        s_new = deviator(given->s);
+        from_given = true;
+      }
+    }
+    if (!from_given)
+      s_new = sph_stress_update(s_old, sph_velocity_gradient(n, c, rho_new), T(mc.shear), tdt);
+  }
+  const T p_new = sph_pressure(mc, rho_new, ldv<T>(p.rho0, i));
+  const Sym6<T> sr_old = sigma_over_rho2(s_old, p_old, rho_old);
+  const Sym6<T> sr_new = sigma_over_rho2(s_new, p_new, rho_new);
+  // (sr_{n-1} + sr_n)/2 : N C  (P : N with P = sr C, kernels/sph_physics.hpp; C of this cycle
+  // for both ends: the correction changes with the neighbourhood only, slowly)
+  const Sym6<T> nc = opt_.gradient_correction ? sym(mul_sym(n, c)) : sym(n);
+  const T de = ddot(T(0.5) * (sr_old + sr_new), nc);
+  const T e_new = e_old + tdt * de;
+  stv(p.drho, i, drho);
+  stv(p.rho, i, rho_new);
+  stv(p.p, i, p_new);
+  stv(p.sxx, i, s_new.xx);
+  stv(p.syy, i, s_new.yy);
+  stv(p.szz, i, s_new.zz);
+  stv(p.sxy, i, s_new.xy);
+  stv(p.syz, i, s_new.yz);
+  stv(p.szx, i, s_new.zx);
+  stv(p.e, i, e_new);
+  stv(p.de, i, de);
+  constexpr std::size_t w = kWidth<T>;
+  double r[w], q[w];
+  to_array(rho_new, r);
+  to_array(p_new + e_new + s_new.xx + s_new.yy + s_new.zz + s_new.xy + s_new.yz + s_new.zx, q);
+  bool ok = true;
+  for (std::size_t l = 0; l < w; ++l) {
+    code[l] = !(r[l] > 0.0) || !std::isfinite(r[l]) ? kBadDensity
+              : !std::isfinite(q[l])                 ? kBadState
+                                                     : 0;
+    ok = ok && code[l] == 0;
+  }
+  // (a failed particle stops the run after this pass: its records do not matter then)
+  if (ok || w > 1) derived_t<T>(i);
+}
 
 int SphSystem::update_particle(std::size_t i, const SphRateSums<double>& s, double dt,
                                double rho_base, const BoundaryState* given) {
-  // the particle alone reads and writes its rho, p, s, e in the pass that calls this
-  ParticleStore& p = ps_;
-  const double rho_old = p.rho[i], p_old = p.p[i], e_old = p.e[i];
-  const Sym6<double> s_old{p.sxx[i], p.syy[i], p.szz[i], p.sxy[i], p.syz[i], p.szx[i]};
-  const SphMaterialConst& mc = mconst_[static_cast<std::size_t>(p.material[i])];
-  const double drho = -(s.n.a[0][0] + s.n.a[1][1] + s.n.a[2][2]);
-  const double rho_new = given ? given->rho : rho_base + dt * drho;
-  Sym6<double> c{1.0, 1.0, 1.0, 0.0, 0.0, 0.0};
-  if (opt_.gradient_correction) {
-    c = sph_correction(s.gamma, rho_new);
-    corr_[0][i] = c.xx;
-    corr_[1][i] = c.yy;
-    corr_[2][i] = c.zz;
-    corr_[3][i] = c.xy;
-    corr_[4][i] = c.yz;
-    corr_[5][i] = c.zx;
-  }
-  Sym6<double> s_new{0, 0, 0, 0, 0, 0};
-  if (mc.shear > 0.0)
-    s_new = given ? deviator(given->s)
-                  : sph_stress_update(s_old, sph_velocity_gradient(s.n, c, rho_new), mc.shear, dt);
-  const double p_new = sph_pressure(mc, rho_new, p.rho0[i]);
-  const Sym6<double> sr_old = sigma_over_rho2(s_old, p_old, rho_old);
-  const Sym6<double> sr_new = sigma_over_rho2(s_new, p_new, rho_new);
-  // (sr_{n-1} + sr_n)/2 : N C  (P : N with P = sr C, kernels/sph_physics.hpp; C of this cycle
-  // for both ends: the correction changes with the neighbourhood only, slowly)
-  const Sym6<double> nc = opt_.gradient_correction ? sym(mul_sym(s.n, c)) : sym(s.n);
-  const double de = ddot(0.5 * (sr_old + sr_new), nc);
-  const double e_new = e_old + dt * de;
-  p.drho[i] = drho;
-  p.rho[i] = rho_new;
-  p.p[i] = p_new;
-  p.sxx[i] = s_new.xx;
-  p.syy[i] = s_new.yy;
-  p.szz[i] = s_new.zz;
-  p.sxy[i] = s_new.xy;
-  p.syz[i] = s_new.yz;
-  p.szx[i] = s_new.zx;
-  p.e[i] = e_new;
-  p.de[i] = de;
-  if (!(rho_new > 0.0) || !std::isfinite(rho_new)) return kBadDensity;
-  if (!std::isfinite(p_new + e_new + s_new.xx + s_new.yy + s_new.zz + s_new.xy + s_new.yz +
-                     s_new.zx))
-    return kBadState;
-  derived(i);
-  return 0;
+  int code = 0;
+  update_t<double>(i, s.n, s.gamma, dt, rho_base, given, &code);
+  return code;
 }
 
 template <SphKernel K>

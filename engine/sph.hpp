@@ -261,9 +261,8 @@ class SphSystem {
   void boundary_chunk(std::size_t c, double dt_prev);
   struct ChunkResult;
   // the update of the particles [b, e) the rate pass marked in upd_, from rsum_: batches of
-  // one material in lanes (update_lanes), the rest one by one (update_particle)
+  // one material in lanes (update_t<Lane>), the rest one by one (update_particle)
   void update_chunk(std::size_t b, std::size_t e, double dt, bool shepard, ChunkResult& res);
-  void update_lanes(std::size_t i, double dt, bool shepard, int* code);
   struct BoundaryState {
     double rho;
     Sym6<double> s;
@@ -275,6 +274,13 @@ class SphSystem {
   void permute_and_build(Executor& ex);
   void set_kinds();
   void derived(std::size_t i);  // c, records b and r, P of particle i from its rho, p, s, C
+  // the update and derived() of particle i (T = double) or of the kW particles from i (T the
+  // SIMD lanes; engine/sph.cpp)
+  template <class T>
+  void update_t(std::size_t i, const Mat3<T>& n, const Sym6<T>& gamma, double dt,
+                const T& rho_base, const BoundaryState* given, int* code);
+  template <class T>
+  void derived_t(std::size_t i);
   void sync_image_state();
   void sync_image_motion();
   void compute_wref();

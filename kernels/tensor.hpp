@@ -75,6 +75,20 @@ BLUNT_HD inline T ddot(const Sym6<T>& a, const Sym6<T>& b) {
   const T shear = fma(a.zx, b.zx, fma(a.yz, b.yz, a.xy * b.xy));
   return fma(T(2), shear, fma(a.zz, b.zz, fma(a.yy, b.yy, a.xx * b.xx)));
 }
+// A symmetric tensor from, or into, 6 consecutive values in Voigt order (xx yy zz xy yz zx).
+template <class T>
+BLUNT_HD inline Sym6<T> load_sym(const T* v) {
+  return {v[0], v[1], v[2], v[3], v[4], v[5]};
+}
+template <class T>
+BLUNT_HD inline void store_sym(const Sym6<T>& s, T* v) {
+  v[0] = s.xx;
+  v[1] = s.yy;
+  v[2] = s.zz;
+  v[3] = s.xy;
+  v[4] = s.yz;
+  v[5] = s.zx;
+}
 template <class T>
 BLUNT_HD inline Sym6<T> deviator(const Sym6<T>& a) {
   const T p = trace(a) * T(1.0 / 3.0);

@@ -46,20 +46,6 @@ struct MaterialState<ViscoOgdenParams, T> {
 };
 
 template <class T>
-BLUNT_HD inline Sym6<T> load_sym(const T* v) {
-  return {v[0], v[1], v[2], v[3], v[4], v[5]};
-}
-template <class T>
-BLUNT_HD inline void store_sym(const Sym6<T>& s, T* v) {
-  v[0] = s.xx;
-  v[1] = s.yy;
-  v[2] = s.zz;
-  v[3] = s.xy;
-  v[4] = s.yz;
-  v[5] = s.zx;
-}
-
-template <class T>
 BLUNT_HD inline Sym6<T> material_stress(const ViscoOgdenParams& p, const Mat3<T>& f,
                                         const Sym6<T>& /*sig_old*/, const Vec3<T>& w,
                                         const Sym6<T>& /*d*/, double dt,
