@@ -1162,7 +1162,7 @@ void SphSystem::force_chunk(std::size_t c, double dt) {
           }
           const Vec3<Lane> vij{bvx - ka.f[3], bvy - ka.f[4], bvz - ka.f[5]};
           Vec3<Lane> sx;  // sr_j x_ij, or P_j x_ij (the i half after the loop)
-          Lane c_bar, rho_bar;
+          Lane c_sum, rho_sum;  // c_i + c_j, rho_i + rho_j
           Fields8 rr;  // R_j, and rho_j c_j with the correction
           if constexpr (Corr || Art) rr = fetch8(recr, g);
           if constexpr (Corr) {
@@ -1175,15 +1175,17 @@ void SphSystem::force_chunk(std::size_t c, double dt) {
             pj.a[2][1] = st.f[7];
             pj.a[2][2] = g(p22);
             sx = mul(pj, xij);
-            c_bar = Lane(0.5) * (bc + rr.f[7]);
-            rho_bar = Lane(0.5) * (brho + rr.f[6]);
+            c_sum = bc + rr.f[7];
+            rho_sum = brho + rr.f[6];
           } else {
             const Sym6<Lane> sr_j{st.f[2], st.f[3], st.f[4], st.f[5], st.f[6], st.f[7]};
             sx = mul(sr_j, xij);
-            c_bar = Lane(0.5) * (bc + st.f[1]);
-            rho_bar = Lane(0.5) * (brho + st.f[0]);
+            c_sum = bc + st.f[1];
+            rho_sum = brho + st.f[0];
           }
           const SphKernelValue<Lane> kv = sph_kernel_fixed<K>(r2, hij);
+          const Lane am = mj * kv.dw_r;
+          Lane af(0.0);  // am f^n
           Sym6<Lane> r_sum{Lane(0.0), Lane(0.0), Lane(0.0), Lane(0.0), Lane(0.0), Lane(0.0)};
           Lane fn(0.0);
           if constexpr (Art) {
@@ -1198,18 +1200,17 @@ void SphSystem::force_chunk(std::size_t c, double dt) {
               fn = sph_tensile_factor(kv.w, iw, art_n);
             }
             using blunt::math::fma;
-            hart = fma((mj * fn) * kv.dw_r, dot(vij, mul(bq, xij)), hart);
+            af = am * fn;
+            hart = fma(af, dot(vij, mul(bq, xij)), hart);
           }
-          sph_force_pair(acc, xij, r2, vij, hij, kv.dw_r, mj, sx, c_bar, rho_bar, pcst, art, r_sum,
+          sph_force_pair(acc, xij, r2, vij, hij, kv.dw_r, mj, sx, c_sum, rho_sum, pcst, art, r_sum,
                          fn);
           {
             using blunt::math::fma;
-            const Lane am = mj * kv.dw_r;
             sax = fma(am, xij.x, sax);
             say = fma(am, xij.y, say);
             saz = fma(am, xij.z, saz);
             if constexpr (Art) {
-              const Lane af = am * fn;
               sfx = fma(af, xij.x, sfx);
               sfy = fma(af, xij.y, sfy);
               sfz = fma(af, xij.z, sfz);

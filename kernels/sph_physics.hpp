@@ -359,13 +359,14 @@ BLUNT_HD inline SphForceSums<T> sph_force_zero() {
 }
 
 // Adds pair (i, j) to the momentum and heating sums. sx = (sr_i + sr_j) x_ij, or (P_i + P_j)
-// x_ij with the order-1 correction (P = sr C, below); c_bar, rho_bar the pair means; h = h_ij.
+// x_ij with the order-1 correction (P = sr C, below); c_sum = c_i + c_j and rho_sum = rho_i +
+// rho_j, twice the pair means (why sums: two multiplications by 1/2 less per pair); h = h_ij.
 // With artificial stress, r_sum = R_i + R_j and fn = f_ij^n (else pass art = false and anything
 // for them).
 template <class T>
 BLUNT_HD inline void sph_force_pair(SphForceSums<T>& s, const Vec3<T>& xij, const T& r2,
                                     const Vec3<T>& vij, const T& h, const T& dw_r, const T& m_j,
-                                    const Vec3<T>& sx, const T& c_bar, const T& rho_bar,
+                                    const Vec3<T>& sx, const T& c_sum, const T& rho_sum,
                                     const SphPairConst& pc, bool art, const Sym6<T>& r_sum,
                                     const T& fn) {
   using blunt::math::fma;
@@ -373,12 +374,14 @@ BLUNT_HD inline void sph_force_pair(SphForceSums<T>& s, const Vec3<T>& xij, cons
   using blunt::math::min;
   using blunt::math::select;
   const T vdotx = dot(vij, xij);
-  // Monaghan viscosity with one division: q = 1 / ((r^2 + eta^2 h^2) rhobar), mu/rhobar = h vx q
+  // Monaghan viscosity Pi = mu (beta mu - alpha cbar) / rhobar, mu = h v.x / (r^2 + eta^2 h^2),
+  // with one division: q = 1 / ((r^2 + eta^2 h^2) rho_sum), mu_r = h v.x q = mu / (2 rhobar),
+  // Pi = mu_r (2 beta mu - alpha c_sum)
   const T hv = h * min(vdotx, T(0));  // <= 0; zero for separating pairs
-  const T q = T(1) / (fma(T(pc.eta2) * h, h, r2) * rho_bar);
-  const T mu_r = hv * q;  // mu / rhobar
-  const T mu = mu_r * rho_bar;
-  const T pi = mu_r * fma(T(pc.beta), mu, -(T(pc.alpha) * c_bar));  // >= 0
+  const T q = T(1) / (fma(T(pc.eta2) * h, h, r2) * rho_sum);
+  const T mu_r = hv * q;
+  const T mu = mu_r * rho_sum;
+  const T pi = mu_r * fma(T(2.0 * pc.beta), mu, -(T(pc.alpha) * c_sum));  // >= 0
   // why the mask: the lists hold pairs up to the skin beyond the support (dw_r = 0 there), which
   // must not limit the time step
   s.mu_max = max(s.mu_max, select(dw_r < T(0), -mu, T(0)));
