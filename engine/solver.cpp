@@ -471,6 +471,32 @@ void energy_partials(std::size_t b, std::size_t e, const AlignedVector<double>& 
 }
 }  // namespace
 
+std::vector<PartEnergy> part_energies(const Model& m) {
+  std::vector<PartEnergy> out(m.registry.parts.size());
+  std::vector<bool> used(out.size(), false);
+  auto add = [&](int part, std::size_t n, const AlignedVector<double>& e_int,
+                 const AlignedVector<double>& e_hg) {
+    if (part < 0) return;
+    const auto k = static_cast<std::size_t>(part);
+    used[k] = true;
+    out[k].elements += n;
+    double p[4];
+    energy_partials(0, n, e_int, e_hg, false, [](std::size_t) { return false; }, p);
+    out[k].internal += p[0];
+    out[k].hourglass += p[1];
+  };
+  for (const HexGroup& g : m.groups)
+    if (!g.rigid) add(g.part, g.num_elem, g.e_int, g.e_hg);
+  for (const ShellGroup& g : m.shells) add(g.part, g.num_elem, g.e_int, g.e_hg);
+  std::vector<PartEnergy> parts;
+  for (std::size_t k = 0; k < out.size(); ++k)
+    if (used[k]) {
+      out[k].name = m.registry.parts[k].name;
+      parts.push_back(out[k]);
+    }
+  return parts;
+}
+
 EnergyBalance Solver::energy() {
   exec_.run(pass_energy_, model_.hex_chunks.size(), [&](std::size_t c) {
     const HexChunk& ch = model_.hex_chunks[c];

@@ -71,6 +71,19 @@ struct EnergyBalance {
   double relative_error = 0.0;
 };
 
+// The element energies of one part (hexahedra and shells), J: internal (eroded elements
+// included, as in EnergyBalance) and hourglass. A diagnostic of where the hourglass modes take
+// energy; summed in element order.
+struct PartEnergy {
+  std::string name;
+  std::size_t elements = 0;
+  double internal = 0.0;
+  double hourglass = 0.0;
+};
+// One entry per part with deforming elements (not rigid parts, not particle sets), in part
+// order.
+std::vector<PartEnergy> part_energies(const Model& m);
+
 class Solver {
  public:
   Solver(Model& model, Executor& exec, const SolverOptions& options);

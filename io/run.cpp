@@ -4,6 +4,8 @@
 #include <cmath>
 #include <memory>
 
+#include <fmt/format.h>
+
 #include "engine/error.hpp"
 #include "io/checkpoint.hpp"
 
@@ -143,6 +145,30 @@ std::string dt_part_name(const Solver& s) {
 RunResult run_model(BuiltScene& scene, const RunConfig& cfg) {
   ModelRun r(scene, cfg);
   return r.run();
+}
+
+std::string part_energy_report(const std::vector<PartEnergy>& parts) {
+  double total = 0.0;
+  for (const PartEnergy& p : parts) total += std::abs(p.internal) + std::abs(p.hourglass);
+  if (parts.empty() || !(total > 0.0)) return {};
+  std::string s = fmt::format("{:<22}{:>10}{:>14}{:>14}{:>12}\n", "energy by part", "elements",
+                              "internal [J]", "hourglass [J]", "hg / int");
+  std::string warn;
+  for (const PartEnergy& p : parts) {
+    const bool has_int = p.internal > 0.0;
+    const double ratio = has_int ? p.hourglass / p.internal : 0.0;
+    s += fmt::format("{:<22}{:>10}{:>14.4g}{:>14.4g}{:>12}\n", p.name, p.elements, p.internal,
+                     p.hourglass, has_int ? fmt::format("{:.1f} %", 100.0 * ratio) : "-");
+    const bool matters = std::abs(p.internal) + std::abs(p.hourglass) >= 0.01 * total;
+    if (matters && has_int && ratio > kHourglassWarn)
+      warn += fmt::format("{}{} ({:.0f} %)", warn.empty() ? "" : ", ", p.name, 100.0 * ratio);
+  }
+  if (!warn.empty())
+    s += fmt::format("warning: hourglass energy above {:.0f} % of the internal energy in: {}; "
+                     "their response may depend on the hourglass control (check it with a finer "
+                     "mesh through them)\n",
+                     100.0 * kHourglassWarn, warn);
+  return s;
 }
 
 }  // namespace blunt

@@ -20,6 +20,7 @@
 
 #include "engine/executor.hpp"
 #include "engine/history.hpp"
+#include "engine/solver.hpp"
 #include "io/field_output.hpp"
 #include "scenes/scene_spec.hpp"
 
@@ -66,6 +67,14 @@ struct RunResult {
 
 // "DIR/checkpoint.h5" -> "DIR/checkpoint_failed.h5"
 std::string failed_checkpoint_path(const std::string& checkpoint);
+
+// The element energies by part (engine/solver.hpp part_energies) as a table for summary.txt,
+// with a warning line naming each part whose hourglass energy exceeds kHourglassWarn of its
+// internal energy (the usual limit in explicit practice: beyond it the hourglass modes carry a
+// share of the load that the element's physics does not), among the parts that hold at least
+// 1 % of the elements' energy. Empty when no element holds energy.
+inline constexpr double kHourglassWarn = 0.10;
+std::string part_energy_report(const std::vector<PartEnergy>& parts);
 
 // A run in two steps, so that a restart is checked before anything is written:
 //   ModelRun run(scene, cfg); run.restart(file);  // optional: InputError if it does not fit

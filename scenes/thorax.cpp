@@ -941,6 +941,8 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
   if (P.intercostal_gap == 0.0) P.intercostal_gap = 0.012;
   // ASSUMPTION: 15 mm of muscle and fat over the sternum (a lean 50th male; the value also
   // brings the external chest depth to ANSUR's 254 mm with the posterior thickness below).
+  // With Table 2's muscle modulus this layer sets most of the Bir responses' stiffness
+  // (bench/README.md, "Bir cases: what moves the response").
   if (P.muscle_thickness == 0.0) P.muscle_thickness = 0.015;
   // ASSUMPTION: 3 mm vinyl skin (human skin 1.5-3 mm; a Hybrid III jacket is of this order).
   if (P.skin_thickness == 0.0) P.skin_thickness = 0.003;

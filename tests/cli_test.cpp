@@ -238,6 +238,7 @@ TEST_F(Cli, RunValidScene) {
   const std::string summary = read_file(out / "summary.txt");
   EXPECT_NE(summary.find("completed"), std::string::npos) << summary;
   EXPECT_NE(summary.find("40 hexahedra"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("energy by part"), std::string::npos) << summary;
 
   const std::string csv = read_file(out / "histories.csv");
   std::istringstream lines(csv);

@@ -284,5 +284,45 @@ TEST(MaterialsSolver, SerialEqualsThreadsAndEnergyIsConserved) {
   }
 }
 
+// part_energies: two parts (a deformable hyperelastic block beside an elastic one) set moving
+// with a twisting, bending field; each part's sums add up to the energy balance's totals, and
+// the hourglass modes of both take energy.
+TEST(MaterialsSolver, PartEnergiesAddUpToTheBalance) {
+  ModelBuilder b;
+  HexControl ctl;
+  ctl.hourglass = {0.0, 0.1};
+  const int pa = b.add_part("skin_block", "vinyl_skin", library("vinyl_skin"), ctl);
+  const int pb = b.add_part("cartilage_block", "elastomer_cartilage",
+                            library("elastomer_cartilage"), ctl);
+  add_block(b, pa, {0.0, 0.0, 0.0}, {0.08, 0.04, 0.03}, {8, 4, 3});
+  add_block(b, pb, {0.1, 0.0, 0.0}, {0.06, 0.04, 0.03}, {6, 4, 3});
+  Model m = b.build();
+  for (std::size_t i = 0; i < m.num_nodes(); ++i) {
+    const double x = m.nodes.x[i], y = m.nodes.y[i], z = m.nodes.z[i];
+    m.nodes.vx[i] = 20.0 * y * z;
+    m.nodes.vy[i] = 0.3 * std::sin(30.0 * x);
+    m.nodes.vz[i] = -10.0 * x * y;
+  }
+  Executor ex(2);
+  SolverOptions opt;
+  opt.t_end = 1.0;
+  opt.max_cycles = 200;
+  Solver s(m, ex, opt);
+  for (int c = 0; c < 200; ++c) s.step();
+  const EnergyBalance e = s.energy();
+  const std::vector<PartEnergy> parts = part_energies(m);
+  ASSERT_EQ(parts.size(), 2u);
+  EXPECT_EQ(parts[0].name, "skin_block");
+  EXPECT_EQ(parts[1].name, "cartilage_block");
+  EXPECT_EQ(parts[0].elements, 96u);
+  EXPECT_EQ(parts[1].elements, 72u);
+  for (const PartEnergy& p : parts) {
+    EXPECT_GT(p.internal, 0.0) << p.name;
+    EXPECT_GT(p.hourglass, 0.0) << p.name;
+  }
+  EXPECT_NEAR(parts[0].internal + parts[1].internal, e.internal, 1e-12 * e.internal);
+  EXPECT_NEAR(parts[0].hourglass + parts[1].hourglass, e.hourglass, 1e-12 * e.hourglass);
+}
+
 }  // namespace
 }  // namespace blunt

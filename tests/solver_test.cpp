@@ -206,5 +206,26 @@ TEST(Solver, EndsAtEndTime) {
   EXPECT_EQ(t.back(), 20e-6);
 }
 
+// The summary's energy table warns about the parts whose hourglass energy exceeds 10 % of their
+// internal energy, leaving out the parts that hold under 1 % of the elements' energy.
+TEST(RunSummary, PartEnergyReportWarnsAboutHourglassDominatedParts) {
+  const std::vector<PartEnergy> parts = {{"muscle", 100, 5.0, 2.5},
+                                         {"ribs", 50, 4.0, 0.2},
+                                         {"spine", 10, 0.01, 0.02},
+                                         {"lung", 20, 0.0, 0.0}};
+  const std::string r = part_energy_report(parts);
+  EXPECT_NE(r.find("energy by part"), std::string::npos) << r;
+  for (const char* name : {"muscle", "ribs", "spine", "lung"})
+    EXPECT_NE(r.find(name), std::string::npos) << name << "\n" << r;
+  const std::size_t w = r.find("warning:");
+  ASSERT_NE(w, std::string::npos) << r;
+  const std::string warning = r.substr(w);
+  EXPECT_NE(warning.find("muscle (50 %)"), std::string::npos) << warning;
+  EXPECT_EQ(warning.find("ribs"), std::string::npos) << warning;   // 5 %
+  EXPECT_EQ(warning.find("spine"), std::string::npos) << warning;  // 200 %, but 0.3 % of the energy
+  EXPECT_EQ(part_energy_report({{"ribs", 50, 4.0, 0.2}}).find("warning"), std::string::npos);
+  EXPECT_TRUE(part_energy_report({}).empty());
+}
+
 }  // namespace
 }  // namespace blunt

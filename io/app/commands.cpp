@@ -126,6 +126,7 @@ std::string summary_text(const RunResult& r, const RunArgs& a, const Model& m) {
       "energy balance [J]: kinetic {:.6g}, internal {:.6g}, hourglass {:.6g}, external work "
       "{:.6g}, error {:.3g} ({:.3g} %)\n",
       e.kinetic, e.internal, e.hourglass, e.external_work, e.error, 100.0 * e.relative_error);
+  s += part_energy_report(part_energies(m));
   return s;
 }
 
