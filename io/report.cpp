@@ -6,6 +6,8 @@
 
 #include <fmt/format.h>
 
+#include "io/run.hpp"
+
 namespace blunt {
 
 double sph_pass_seconds(const std::vector<PassStat>& passes) {
@@ -210,6 +212,18 @@ std::string validation_report(const std::vector<CaseRun>& runs, const ReportInfo
                        "is not converged until a finer mesh there or a better element "
                        "formulation brings it down.\n\n",
                        r.energy.hourglass, 100.0 * r.energy.hourglass / e_in, e_in);
+    if (const double pe = part_energy_total(r.parts); pe > 0.0) {
+      s += "| part | elements | internal [J] | hourglass [J] | hourglass / internal |\n"
+           "|---|---:|---:|---:|---:|\n";
+      for (const PartEnergy& p : r.parts)
+        s += fmt::format("| {} | {} | {:.4g} | {:.4g} | {}{} |\n", p.name, p.elements, p.internal,
+                         p.hourglass,
+                         p.internal > 0.0
+                             ? fmt::format("{:.1f} %", 100.0 * p.hourglass / p.internal)
+                             : std::string("-"),
+                         hourglass_dominated(p, pe) ? " (above 10 %)" : "");
+      s += "\n";
+    }
     double total = 0.0;
     for (const PassStat& p : r.passes) total += p.seconds;
     s += "| pass | calls | time [s] | share | us per cycle |\n|---|---:|---:|---:|---:|\n";

@@ -29,6 +29,7 @@ struct CaseRun {
   std::string dt_part;                    // what set the first stable step
   std::vector<PassStat> passes;
   EnergyBalance energy;
+  std::vector<PartEnergy> parts;  // the element energies by part at the end
   std::size_t elements = 0, particles = 0, nodes = 0;
   std::size_t shells = 0;  // of the elements
   int threads = 1;

@@ -147,9 +147,19 @@ RunResult run_model(BuiltScene& scene, const RunConfig& cfg) {
   return r.run();
 }
 
-std::string part_energy_report(const std::vector<PartEnergy>& parts) {
+double part_energy_total(const std::vector<PartEnergy>& parts) {
   double total = 0.0;
   for (const PartEnergy& p : parts) total += std::abs(p.internal) + std::abs(p.hourglass);
+  return total;
+}
+
+bool hourglass_dominated(const PartEnergy& p, double total) {
+  return std::abs(p.internal) + std::abs(p.hourglass) >= 0.01 * total && p.internal > 0.0 &&
+         p.hourglass > kHourglassWarn * p.internal;
+}
+
+std::string part_energy_report(const std::vector<PartEnergy>& parts) {
+  const double total = part_energy_total(parts);
   if (parts.empty() || !(total > 0.0)) return {};
   std::string s = fmt::format("{:<22}{:>10}{:>14}{:>14}{:>12}\n", "energy by part", "elements",
                               "internal [J]", "hourglass [J]", "hg / int");
@@ -159,8 +169,7 @@ std::string part_energy_report(const std::vector<PartEnergy>& parts) {
     const double ratio = has_int ? p.hourglass / p.internal : 0.0;
     s += fmt::format("{:<22}{:>10}{:>14.4g}{:>14.4g}{:>12}\n", p.name, p.elements, p.internal,
                      p.hourglass, has_int ? fmt::format("{:.1f} %", 100.0 * ratio) : "-");
-    const bool matters = std::abs(p.internal) + std::abs(p.hourglass) >= 0.01 * total;
-    if (matters && has_int && ratio > kHourglassWarn)
+    if (hourglass_dominated(p, total))
       warn += fmt::format("{}{} ({:.0f} %)", warn.empty() ? "" : ", ", p.name, 100.0 * ratio);
   }
   if (!warn.empty())

@@ -75,6 +75,11 @@ std::string failed_checkpoint_path(const std::string& checkpoint);
 // 1 % of the elements' energy. Empty when no element holds energy.
 inline constexpr double kHourglassWarn = 0.10;
 std::string part_energy_report(const std::vector<PartEnergy>& parts);
+// Whether part p is one the report warns about, total being the sum over the parts of
+// |internal| + |hourglass|.
+bool hourglass_dominated(const PartEnergy& p, double total);
+// That total.
+double part_energy_total(const std::vector<PartEnergy>& parts);
 
 // A run in two steps, so that a restart is checked before anything is written:
 //   ModelRun run(scene, cfg); run.restart(file);  // optional: InputError if it does not fit

@@ -184,9 +184,13 @@ TEST(BirCase, CsvAndReportCarryTheNumbers) {
   run.dt_part = "ribs";
   run.passes = {{"hex.internal_force", 1000, 40.0}, {"sph.rate", 1000, 13.0},
                 {"sph.force", 1000, 13.0}};
+  run.parts = {{"muscle", 8000, 5.0, 2.5}, {"ribs", 12000, 1.0, 0.05}};
   ReportInfo info;
   const std::string md = validation_report({run}, info);
   EXPECT_NE(md.find("No mass scaling"), std::string::npos);
+  // the element energies by part, the hourglass-dominated ones marked
+  EXPECT_NE(md.find("| muscle | 8000 | 5 | 2.5 | 50.0 % (above 10 %) |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| ribs | 12000 | 1 | 0.05 | 5.0 % |"), std::string::npos) << md;
   // dt set by the ribs; 26 s of SPH passes over 1000 cycles of 26 000 particles: 1000 ns
   EXPECT_NE(md.find("| ribs | 1 | 1 min 40 s | 2703 | 1000 |"), std::string::npos) << md;
   EXPECT_NE(md.find("Corridor data not supplied"), std::string::npos);

@@ -231,6 +231,7 @@ struct RunRecord {
   std::size_t elements = 0, particles = 0, nodes = 0;
   std::size_t shells = 0;  // of the elements
   double dt_first = 0.0, dt_last = 0.0;
+  std::vector<PartEnergy> parts;  // the element energies by part at the end
 };
 
 // The measurements of a thorax impact (io/bir_case.hpp) into dir: measurements.csv and .md, and
@@ -372,6 +373,7 @@ int execute_run(const RunArgs& a, RunRecord* record) {
     fs::rename(tmp, out);
     rec.out = out;
     rec.elements = scene.model.num_elements();
+    rec.parts = part_energies(scene.model);
     rec.shells = scene.model.num_shells();
     rec.particles = scene.model.particles.size();
     rec.nodes = scene.model.nodes.size();
@@ -473,6 +475,7 @@ int cmd_validate(const ValidateArgs& a) {
       cr.dt_part = rec.result.dt_part_first;
       cr.passes = rec.result.passes;
       cr.energy = rec.result.final_energy;
+      cr.parts = rec.parts;
       cr.elements = rec.elements;
       cr.shells = rec.shells;
       cr.particles = rec.particles;
