@@ -316,6 +316,9 @@ void read_thorax(Tab& t, SceneSpec& spec, const std::string& library) {
   length("muscle_thickness", p.muscle_thickness);
   length("skin_thickness", p.skin_thickness);
   length("sternum_length", p.sternum_length);
+  p.muscle_layers = static_cast<int>(t.integer("muscle_layers", 0));
+  if (p.muscle_layers < 0 || p.muscle_layers > 8)
+    t.fail("muscle_layers", "must be 1 to 8 (or 0: the resolution's)");
   p.support = t.str("support", p.support);
   HourglassParams hg = kThoraxHourglass;
   if (t.has("hourglass")) {

@@ -1508,7 +1508,7 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
   };
   const int p_mu = mb.part("muscle", "sebs_muscle", "muscle");
   const int p_sk = mb.part("skin", "vinyl_skin", "skin");
-  const int nl = res.muscle_nl;
+  const int nl = P.muscle_layers > 0 ? P.muscle_layers : res.muscle_nl;
   std::vector<std::int32_t> ring(uz(nth * nz * (nl + 2)));
   auto R = [&](int i, int j, int l) -> std::int32_t& {
     return ring[uz(((i % nth) + nth) % nth + nth * (j + nz * l))];

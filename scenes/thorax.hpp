@@ -80,6 +80,8 @@ struct ThoraxParams {
   double intercostal_gap = 0.0;   // clear gap between consecutive ribs; 0: the generator's value
   double muscle_thickness = 0.0;  // merged muscle and fat over the sternum; 0: generator's value
   double skin_thickness = 0.0;    // 0: generator's value
+  int muscle_layers = 0;          // bricks through the muscle ring (1-8); 0: the resolution's
+                                  // (coarse 1, default 2, fine 3)
   double sternum_length = 0.0;    // manubrium + body + xiphoid; 0: generator's value
   std::string support = "free";   // "free" (the Bir PMHS were seated, back unsupported) or
                                   // "spine_ends" (the spine's top and bottom faces fixed)

@@ -154,6 +154,21 @@ TEST(ThoraxGenerator, SameParametersGiveTheSameModel) {
   EXPECT_NE(thorax_hash(generate_thorax(p)), thorax_hash(a));
 }
 
+// muscle_layers sets the bricks through the muscle ring alone: three layers at coarse
+// resolution (one by default there) triple the muscle and leave every other part as it is.
+TEST(ThoraxGenerator, MuscleLayersRefineTheRingThroughItsThickness) {
+  const ThoraxModel& c = model("coarse");
+  ThoraxParams p;
+  p.resolution = "coarse";
+  p.muscle_layers = 3;
+  const ThoraxModel m = generate_thorax(p);
+  for (const ThoraxPart& q : m.parts) {
+    const std::size_t before = part(c, q.name).hexes.size();
+    EXPECT_EQ(q.hexes.size(), q.name == "muscle" ? 3 * before : before) << q.name;
+  }
+  EXPECT_EQ(m.landmarks.chestband_nodes.size(), c.landmarks.chestband_nodes.size());
+}
+
 TEST(ThoraxGenerator, ResolutionsSetTheCounts) {
   const ThoraxModel& c = model("coarse");
   const ThoraxModel& d = model("default");
