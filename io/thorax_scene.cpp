@@ -319,6 +319,8 @@ void read_thorax(Tab& t, SceneSpec& spec, const std::string& library) {
   p.muscle_layers = static_cast<int>(t.integer("muscle_layers", 0));
   if (p.muscle_layers < 0 || p.muscle_layers > 8)
     t.fail("muscle_layers", "must be 1 to 8 (or 0: the resolution's)");
+  p.ring_refinement = static_cast<int>(t.integer("ring_refinement", 1));
+  if (p.ring_refinement < 1 || p.ring_refinement > 4) t.fail("ring_refinement", "must be 1 to 4");
   p.support = t.str("support", p.support);
   HourglassParams hg = kThoraxHourglass;
   if (t.has("hourglass")) {

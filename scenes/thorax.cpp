@@ -914,6 +914,10 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
                          params.sternum_length})
     if (!(v >= 0.0) || !std::isfinite(v))
       throw InputError("thorax: anatomical dimensions must not be negative");
+  if (params.muscle_layers < 0 || params.muscle_layers > 8)
+    throw InputError("thorax: muscle_layers must be 1 to 8 (or 0: the resolution's)");
+  if (params.ring_refinement < 1 || params.ring_refinement > 4)
+    throw InputError("thorax: ring_refinement must be 1 to 4");
   // the swept sections: surhubyx the resin solids, hubyx the trabecular cores
   const double d_rib = hubyx ? params.rib_core_diameter : params.rib_diameter;
   const double d_cart = hubyx ? params.cartilage_core_diameter : params.cartilage_diameter;
@@ -1423,7 +1427,8 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
   // ---- muscle and skin ring about the vertical axis through (0, y_c)
   // ASSUMPTION: the ring's axis 60 mm in front of the spine (about the middle of the cavity).
   const double y_c = 0.060 * s;
-  const int nth = res.ring_nth;
+  // (the envelope below is built on the resolution's grid; ring_refinement then subdivides it)
+  int nth = res.ring_nth;
   std::vector<double> zs;
   {
     const int na = std::max(1, static_cast<int>(std::lround(z_top / res.ring_dz)));
@@ -1431,14 +1436,14 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
     for (int i = 0; i <= nbl; ++i) zs.push_back(z_bot * (1.0 - static_cast<double>(i) / nbl));
     for (int i = 1; i <= na; ++i) zs.push_back(z_top * static_cast<double>(i) / na);
   }
-  const int nz = static_cast<int>(zs.size());
-  const int j_zero = [&] {
+  int nz = static_cast<int>(zs.size());
+  int j_zero = [&] {
     int j = 0;
     for (int i = 0; i < nz; ++i)
       if (std::abs(zs[uz(i)]) < std::abs(zs[uz(j)])) j = i;
     return j;
   }();
-  const double dth = 2.0 * kPi / nth;
+  double dth = 2.0 * kPi / nth;
   // clearance: 1 mm plus the chord sag of a ring cell (ASSUMPTION: 1 mm clear of the bones' node
   // hull covers the faceting of the rib sections)
   const double clr_ring = 0.001 + 0.15 * (1.0 - std::cos(0.5 * dth));
@@ -1493,6 +1498,34 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
             E(i, j) = std::max(E(i, j), std::max(E(i - 1, j), E(i + 1, j)) - 1.5 * rt);
           }
     }
+  }
+  // ring_refinement f: every cell of that grid into f x f, the envelope interpolated bilinearly
+  // in (theta, z), so that the surface stays the same (each grid value bounds the bones over
+  // its neighbouring cells, so the interpolation still clears them) and only the mesh is finer
+  if (P.ring_refinement > 1) {
+    const int f = P.ring_refinement;
+    std::vector<double> zf;
+    for (int j = 0; j + 1 < nz; ++j)
+      for (int k = 0; k < f; ++k)
+        zf.push_back(zs[uz(j)] + (zs[uz(j + 1)] - zs[uz(j)]) * static_cast<double>(k) / f);
+    zf.push_back(zs.back());
+    const int nzf = static_cast<int>(zf.size()), nthf = nth * f;
+    std::vector<double> ef(uz(nthf * nzf));
+    for (int jf = 0; jf < nzf; ++jf)
+      for (int i_f = 0; i_f < nthf; ++i_f) {
+        const int j = std::min(jf / f, nz - 1), i = i_f / f;
+        const double tz = jf / f < nz - 1 ? static_cast<double>(jf % f) / f : 0.0;
+        const double tt = static_cast<double>(i_f % f) / f;
+        const int j1 = std::min(j + 1, nz - 1);
+        ef[uz(i_f + nthf * jf)] = (1 - tt) * (1 - tz) * E(i, j) + tt * (1 - tz) * E(i + 1, j) +
+                                  (1 - tt) * tz * E(i, j1) + tt * tz * E(i + 1, j1);
+      }
+    nth = nthf;
+    nz = nzf;
+    zs = std::move(zf);
+    env = std::move(ef);
+    dth = 2.0 * kPi / nth;
+    j_zero *= f;
   }
   // thickness around the torso: anterior = muscle_thickness; ASSUMPTION: lateral 9 mm (the
   // thin lateral chest wall: serratus and fat), posterior 18 mm over the bones' envelope (which

@@ -82,6 +82,8 @@ struct ThoraxParams {
   double skin_thickness = 0.0;    // 0: generator's value
   int muscle_layers = 0;          // bricks through the muscle ring (1-8); 0: the resolution's
                                   // (coarse 1, default 2, fine 3)
+  int ring_refinement = 1;        // the muscle and skin ring's cells around and up divided by
+                                  // this (1-4), the rest of the model as it is
   double sternum_length = 0.0;    // manubrium + body + xiphoid; 0: generator's value
   std::string support = "free";   // "free" (the Bir PMHS were seated, back unsupported) or
                                   // "spine_ends" (the spine's top and bottom faces fixed)

@@ -154,21 +154,6 @@ TEST(ThoraxGenerator, SameParametersGiveTheSameModel) {
   EXPECT_NE(thorax_hash(generate_thorax(p)), thorax_hash(a));
 }
 
-// muscle_layers sets the bricks through the muscle ring alone: three layers at coarse
-// resolution (one by default there) triple the muscle and leave every other part as it is.
-TEST(ThoraxGenerator, MuscleLayersRefineTheRingThroughItsThickness) {
-  const ThoraxModel& c = model("coarse");
-  ThoraxParams p;
-  p.resolution = "coarse";
-  p.muscle_layers = 3;
-  const ThoraxModel m = generate_thorax(p);
-  for (const ThoraxPart& q : m.parts) {
-    const std::size_t before = part(c, q.name).hexes.size();
-    EXPECT_EQ(q.hexes.size(), q.name == "muscle" ? 3 * before : before) << q.name;
-  }
-  EXPECT_EQ(m.landmarks.chestband_nodes.size(), c.landmarks.chestband_nodes.size());
-}
-
 TEST(ThoraxGenerator, ResolutionsSetTheCounts) {
   const ThoraxModel& c = model("coarse");
   const ThoraxModel& d = model("default");
@@ -260,6 +245,41 @@ TEST(ThoraxGenerator, ElementQualityCoarseAndDefault) {
     }
     EXPECT_GT(edge, 0.002) << name;
   }
+}
+
+// muscle_layers sets the bricks through the muscle ring alone: three layers at coarse
+// resolution (one by default there) triple the muscle and leave every other part as it is;
+// ring_refinement divides the ring's cells around and up, on the same surface.
+TEST(ThoraxGenerator, SoftTissueRefinementKeepsTheSurfaceAndTheOtherParts) {
+  const ThoraxModel& c = model("coarse");
+  ThoraxParams p;
+  p.resolution = "coarse";
+  p.muscle_layers = 3;
+  const ThoraxModel m = generate_thorax(p);
+  for (const ThoraxPart& q : m.parts) {
+    const std::size_t before = part(c, q.name).hexes.size();
+    EXPECT_EQ(q.hexes.size(), q.name == "muscle" ? 3 * before : before) << q.name;
+  }
+  EXPECT_EQ(m.landmarks.chestband_nodes.size(), c.landmarks.chestband_nodes.size());
+  // ring_refinement 2: four times the muscle and skin bricks (twice around, about twice up),
+  // the bones and organs as they were
+  p.muscle_layers = 0;
+  p.ring_refinement = 2;
+  const ThoraxModel r = generate_thorax(p);
+  for (const ThoraxPart& q : r.parts) {
+    const double before = static_cast<double>(part(c, q.name).hexes.size());
+    if (q.name == "muscle" || q.name == "skin")
+      EXPECT_NEAR(static_cast<double>(q.hexes.size()) / before, 4.0, 0.6) << q.name;
+    else
+      EXPECT_EQ(q.hexes.size(), part(c, q.name).hexes.size()) << q.name;
+  }
+  expect_quality(r, "coarse");
+  // the same surface, only a finer mesh: the chest's depth and breadth and the cavity's
+  // particle count stay (within the chord of a coarse cell)
+  EXPECT_NEAR(r.anthropometry.chest_depth, c.anthropometry.chest_depth, 1e-3);
+  EXPECT_NEAR(r.anthropometry.chest_breadth, c.anthropometry.chest_breadth, 1e-3);
+  EXPECT_NEAR(static_cast<double>(r.particles.size()), static_cast<double>(c.particles.size()),
+              0.01 * static_cast<double>(c.particles.size()));
 }
 
 TEST(ThoraxGenerator, AnthropometryOfThe50thMale) {
@@ -558,6 +578,8 @@ TEST(ThoraxGenerator, BadInputIsAnInputError) {
     return generate_thorax(p);
   };
   EXPECT_THROW(gen([](ThoraxParams& p) { p.resolution = "medium"; }), InputError);
+  EXPECT_THROW(gen([](ThoraxParams& p) { p.ring_refinement = 0; }), InputError);
+  EXPECT_THROW(gen([](ThoraxParams& p) { p.muscle_layers = 9; }), InputError);
   EXPECT_THROW(gen([](ThoraxParams& p) { p.variant = "walt"; }), InputError);
   EXPECT_THROW(gen([](ThoraxParams& p) {
                  p.variant = "hubyx";
