@@ -210,7 +210,10 @@ std::string validation_report(const std::vector<CaseRun>& runs, const ReportInfo
                        "(above the usual 10 %): the one-point elements deform much in "
                        "hourglass modes (in the thorax, those under the impactor); the response "
                        "is not converged until a finer mesh there or a better element "
-                       "formulation brings it down.\n\n",
+                       "formulation brings it down (the table below gives the parts; in the "
+                       "thorax `[thorax] ring_refinement` refines the muscle and skin alone, "
+                       "and bench/README.md shows the peak forces of cases A and B falling "
+                       "with it).\n\n",
                        r.energy.hourglass, 100.0 * r.energy.hourglass / e_in, e_in);
     if (const double pe = part_energy_total(r.parts); pe > 0.0) {
       s += "| part | elements | internal [J] | hourglass [J] | hourglass / internal |\n"
