@@ -480,10 +480,10 @@ std::vector<PartEnergy> part_energies(const Model& m) {
     const auto k = static_cast<std::size_t>(part);
     used[k] = true;
     out[k].elements += n;
-    double p[4];
-    energy_partials(0, n, e_int, e_hg, false, [](std::size_t) { return false; }, p);
-    out[k].internal += p[0];
-    out[k].hourglass += p[1];
+    for (std::size_t i = 0; i < n; ++i) {
+      out[k].internal += e_int[i];
+      out[k].hourglass += e_hg[i];
+    }
   };
   for (const HexGroup& g : m.groups)
     if (!g.rigid) add(g.part, g.num_elem, g.e_int, g.e_hg);

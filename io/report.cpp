@@ -220,10 +220,7 @@ std::string validation_report(const std::vector<CaseRun>& runs, const ReportInfo
            "|---|---:|---:|---:|---:|\n";
       for (const PartEnergy& p : r.parts)
         s += fmt::format("| {} | {} | {:.4g} | {:.4g} | {}{} |\n", p.name, p.elements, p.internal,
-                         p.hourglass,
-                         p.internal > 0.0
-                             ? fmt::format("{:.1f} %", 100.0 * p.hourglass / p.internal)
-                             : std::string("-"),
+                         p.hourglass, hourglass_share_text(p),
                          hourglass_dominated(p, pe) ? " (above 10 %)" : "");
       s += "\n";
     }

@@ -158,6 +158,11 @@ bool hourglass_dominated(const PartEnergy& p, double total) {
          p.hourglass > kHourglassWarn * p.internal;
 }
 
+std::string hourglass_share_text(const PartEnergy& p) {
+  return p.internal > 0.0 ? fmt::format("{:.1f} %", 100.0 * p.hourglass / p.internal)
+                          : std::string("-");
+}
+
 std::string part_energy_report(const std::vector<PartEnergy>& parts) {
   const double total = part_energy_total(parts);
   if (parts.empty() || !(total > 0.0)) return {};
@@ -165,12 +170,11 @@ std::string part_energy_report(const std::vector<PartEnergy>& parts) {
                               "internal [J]", "hourglass [J]", "hg / int");
   std::string warn;
   for (const PartEnergy& p : parts) {
-    const bool has_int = p.internal > 0.0;
-    const double ratio = has_int ? p.hourglass / p.internal : 0.0;
     s += fmt::format("{:<22}{:>10}{:>14.4g}{:>14.4g}{:>12}\n", p.name, p.elements, p.internal,
-                     p.hourglass, has_int ? fmt::format("{:.1f} %", 100.0 * ratio) : "-");
-    if (hourglass_dominated(p, total))
-      warn += fmt::format("{}{} ({:.0f} %)", warn.empty() ? "" : ", ", p.name, 100.0 * ratio);
+                     p.hourglass, hourglass_share_text(p));
+    if (hourglass_dominated(p, total))  // (internal > 0 there)
+      warn += fmt::format("{}{} ({:.0f} %)", warn.empty() ? "" : ", ", p.name,
+                          100.0 * p.hourglass / p.internal);
   }
   if (!warn.empty())
     s += fmt::format("warning: hourglass energy above {:.0f} % of the internal energy in: {}; "

@@ -80,6 +80,8 @@ std::string part_energy_report(const std::vector<PartEnergy>& parts);
 bool hourglass_dominated(const PartEnergy& p, double total);
 // That total.
 double part_energy_total(const std::vector<PartEnergy>& parts);
+// hourglass / internal as "12.3 %", or "-" for a part without internal energy.
+std::string hourglass_share_text(const PartEnergy& p);
 
 // A run in two steps, so that a restart is checked before anything is written:
 //   ModelRun run(scene, cfg); run.restart(file);  // optional: InputError if it does not fit

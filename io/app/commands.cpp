@@ -73,7 +73,8 @@ std::string host_name() {
   return buf;
 }
 
-std::string summary_text(const RunResult& r, const RunArgs& a, const Model& m) {
+std::string summary_text(const RunResult& r, const RunArgs& a, const Model& m,
+                         const std::vector<PartEnergy>& parts) {
   std::string s;
   const double elem_cycles =
       static_cast<double>(r.cycles - r.first_cycle) * static_cast<double>(r.num_elements);
@@ -126,7 +127,7 @@ std::string summary_text(const RunResult& r, const RunArgs& a, const Model& m) {
       "energy balance [J]: kinetic {:.6g}, internal {:.6g}, hourglass {:.6g}, external work "
       "{:.6g}, error {:.3g} ({:.3g} %)\n",
       e.kinetic, e.internal, e.hourglass, e.external_work, e.error, 100.0 * e.relative_error);
-  s += part_energy_report(part_energies(m));
+  s += part_energy_report(parts);
   return s;
 }
 
@@ -366,14 +367,14 @@ int execute_run(const RunArgs& a, RunRecord* record) {
                       {"threads", std::to_string(a.threads)},
                       {"machine", host_name()}});
     write_text_file((tmp / "scene.toml").string(), spec.text);
-    const std::string summary = summary_text(r, a, scene.model);
+    rec.parts = part_energies(scene.model);  // (the summary's table and the report's)
+    const std::string summary = summary_text(r, a, scene.model, rec.parts);
     write_text_file((tmp / "summary.txt").string(), summary);
     write_case_outputs(spec, scene, r, a, tmp, rec);
     fs::remove_all(out);
     fs::rename(tmp, out);
     rec.out = out;
     rec.elements = scene.model.num_elements();
-    rec.parts = part_energies(scene.model);
     rec.shells = scene.model.num_shells();
     rec.particles = scene.model.particles.size();
     rec.nodes = scene.model.nodes.size();
