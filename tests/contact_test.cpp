@@ -108,10 +108,11 @@ TEST(Contact, BarStrikingARigidWall) {
   for (double e : err) EXPECT_LT(std::abs(e), 0.01 * 0.5 * 0.0785 * v * v);
 }
 
-// The Bir case-A and case-C projectiles on a gel block: the impulse of the contact force equals
-// the projectile's momentum change (1 %), the energy balance holds (2 % of the impact energy for
-// case A; 5 % for case C, whose 60 m/s crushes the coarse gel's first layers), and 1 and 2
-// threads give the same bits.
+// The Bir case-A and case-C projectiles on a gel block, and case A's on the bonded pad of the
+// mesh study (scenes/pad_punch.toml): the impulse of the contact force equals the projectile's
+// momentum change (1 %), the energy balance holds (2 % of the impact energy for case A; 5 % for
+// case C, whose 60 m/s crushes the coarse gel's first layers), and 1 and 2 threads give the same
+// bits.
 struct ProjectileCase {
   const char* scene;
   double mass, speed, energy_tolerance;
@@ -142,7 +143,9 @@ TEST_P(Projectile, OnGelBlock) {
 }
 INSTANTIATE_TEST_SUITE_P(Contact, Projectile,
                          ::testing::Values(ProjectileCase{"projectile_block.toml", 0.14, 20.0, 0.02},
-                                           ProjectileCase{"projectile_c_block.toml", 0.03, 60.0, 0.05}));
+                                           ProjectileCase{"projectile_c_block.toml", 0.03, 60.0, 0.05},
+                                           // a quarter model: a quarter of the mass and force
+                                           ProjectileCase{"pad_punch.toml", 0.035, 20.0, 0.02}));
 
 // Hertz impact (verification.md): R = 10 mm, steel, 1 m/s: peak force 2310 N, contact time
 // 52.4 us. Hertz's solution depends on the two bodies only through E* and R, so the test swaps
