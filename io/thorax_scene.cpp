@@ -326,6 +326,8 @@ void read_thorax(Tab& t, SceneSpec& spec, const std::string& library) {
   p.muscle_layers = static_cast<int>(t.integer("muscle_layers", 0));
   if (p.muscle_layers < 0 || p.muscle_layers > 8)
     t.fail("muscle_layers", "must be 1 to 8 (or 0: the resolution's)");
+  p.skin_layers = static_cast<int>(t.integer("skin_layers", 1));
+  if (p.skin_layers < 1 || p.skin_layers > 4) t.fail("skin_layers", "must be 1 to 4");
   p.ring_refinement = static_cast<int>(t.integer("ring_refinement", 1));
   if (p.ring_refinement < 1 || p.ring_refinement > 4) t.fail("ring_refinement", "must be 1 to 4");
   p.ring_grading = t.number("ring_grading", 0.0);

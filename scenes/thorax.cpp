@@ -918,6 +918,8 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
     throw InputError("thorax: muscle_layers must be 1 to 8 (or 0: the resolution's)");
   if (!(params.muscle_bond >= 0.0005 && params.muscle_bond <= 0.010))
     throw InputError("thorax: muscle_bond must be 0.5 to 10 mm");
+  if (params.skin_layers < 1 || params.skin_layers > 4)
+    throw InputError("thorax: skin_layers must be 1 to 4");
   if (params.ring_refinement < 1 || params.ring_refinement > 4)
     throw InputError("thorax: ring_refinement must be 1 to 4");
   if (!(params.ring_grading >= 0.0 && params.ring_grading <= 0.8))
@@ -1566,18 +1568,21 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
   const int p_mu = mb.part("muscle", "sebs_muscle", "muscle");
   const int p_sk = mb.part("skin", "vinyl_skin", "skin");
   const int nl = P.muscle_layers > 0 ? P.muscle_layers : res.muscle_nl;
-  std::vector<std::int32_t> ring(uz(nth * nz * (nl + 2)));
+  const int ns = P.skin_layers;
+  const int l_out = nl + ns;  // the node layer of the skin's outer surface
+  std::vector<std::int32_t> ring(uz(nth * nz * (l_out + 1)));
   auto R = [&](int i, int j, int l) -> std::int32_t& {
     return ring[uz(((i % nth) + nth) % nth + nth * (j + nz * l))];
   };
-  for (int l = 0; l <= nl + 1; ++l)
+  for (int l = 0; l <= l_out; ++l)
     for (int j = 0; j < nz; ++j)
       for (int i = 0; i < nth; ++i) {
         const double th = ths[uz(i)];
-        const double r = E(i, j) + (l <= nl ? thick(th) * l / nl : thick(th) + T_sk);
+        const double r =
+            E(i, j) + (l <= nl ? thick(th) * l / nl : thick(th) + T_sk * (l - nl) / ns);
         R(i, j, l) = mb.node({r * std::cos(th), y_c + r * std::sin(th), zs[uz(j)]});
       }
-  for (int l = 0; l <= nl; ++l)
+  for (int l = 0; l < l_out; ++l)
     for (int j = 0; j + 1 < nz; ++j)
       for (int i = 0; i < nth; ++i)
         mb.hex(l < nl ? p_mu : p_sk, {R(i, j, l), R(i + 1, j, l), R(i + 1, j + 1, l),
@@ -1771,11 +1776,11 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
 
   // ---- landmarks and anthropometry
   {
-    const std::int32_t front = R(nth / 4, j_zero, nl + 1), back = R(3 * nth / 4, j_zero, nl + 1);
+    const std::int32_t front = R(nth / 4, j_zero, l_out), back = R(3 * nth / 4, j_zero, l_out);
     const V3 pf = mb.nodes[uz(front)], pb = mb.nodes[uz(back)];
     model.landmarks.impact_point = {0.0, pf[1], pf[2]};
     for (int i = 0; i < nth; ++i) {
-      const std::int32_t k = R(i, j_zero, nl + 1);
+      const std::int32_t k = R(i, j_zero, l_out);
       const V3& x = mb.nodes[uz(k)];
       if (x[1] > y_c && std::abs(x[0]) <= 0.030 * s) model.landmarks.chestband_nodes.push_back(k);
     }
@@ -1793,7 +1798,7 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
     double xlo = 1e30, xhi = -1e30;
     for (int j = 0; j < nz; ++j)
       for (int i = 0; i < nth; ++i) {
-        const V3& p = mb.nodes[uz(R(i, j, nl + 1))];
+        const V3& p = mb.nodes[uz(R(i, j, l_out))];
         xlo = std::min(xlo, p[0]);
         xhi = std::max(xhi, p[0]);
       }

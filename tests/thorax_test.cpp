@@ -258,7 +258,8 @@ void expect_same_surface(const ThoraxModel& r, const ThoraxModel& c, double brea
 
 // muscle_layers sets the bricks through the muscle ring alone: three layers at coarse
 // resolution (one by default there) triple the muscle and leave every other part as it is;
-// ring_refinement divides the ring's cells around and up, on the same surface.
+// ring_refinement divides the ring's cells around and up, on the same surface; skin_layers divides
+// the skin through its thickness.
 TEST(ThoraxGenerator, SoftTissueRefinementKeepsTheSurfaceAndTheOtherParts) {
   const ThoraxModel& c = model("coarse");
   ThoraxParams p;
@@ -284,6 +285,23 @@ TEST(ThoraxGenerator, SoftTissueRefinementKeepsTheSurfaceAndTheOtherParts) {
   }
   expect_quality(r, "coarse");
   expect_same_surface(r, c, 1e-3);
+  // skin_layers 2: twice the skin bricks through the same thickness, the same outer surface
+  // (the chest band's nodes where they were), every other part as it was
+  p.ring_refinement = 1;
+  p.skin_layers = 2;
+  const ThoraxModel sk = generate_thorax(p);
+  for (const ThoraxPart& q : sk.parts) {
+    const std::size_t before = part(c, q.name).hexes.size();
+    EXPECT_EQ(q.hexes.size(), q.name == "skin" ? 2 * before : before) << q.name;
+  }
+  ASSERT_EQ(sk.landmarks.chestband_nodes.size(), c.landmarks.chestband_nodes.size());
+  for (std::size_t k = 0; k < c.landmarks.chestband_nodes.size(); ++k)
+    for (int a = 0; a < 3; ++a)
+      EXPECT_NEAR(sk.nodes[static_cast<std::size_t>(sk.landmarks.chestband_nodes[k])][a],
+                  c.nodes[static_cast<std::size_t>(c.landmarks.chestband_nodes[k])][a], 1e-12)
+          << k;
+  expect_same_surface(sk, c, 1e-12);
+  expect_quality(sk, "coarse");
 }
 
 // ring_grading 0.6: as many ring bricks, on the same surface, 0.4 times as wide and high at the
@@ -632,6 +650,7 @@ TEST(ThoraxGenerator, BadInputIsAnInputError) {
   EXPECT_THROW(gen([](ThoraxParams& p) { p.resolution = "medium"; }), InputError);
   EXPECT_THROW(gen([](ThoraxParams& p) { p.ring_refinement = 0; }), InputError);
   EXPECT_THROW(gen([](ThoraxParams& p) { p.muscle_layers = 9; }), InputError);
+  EXPECT_THROW(gen([](ThoraxParams& p) { p.skin_layers = 0; }), InputError);
   EXPECT_THROW(gen([](ThoraxParams& p) { p.variant = "walt"; }), InputError);
   EXPECT_THROW(gen([](ThoraxParams& p) {
                  p.variant = "hubyx";
