@@ -256,6 +256,15 @@ void expect_same_surface(const ThoraxModel& r, const ThoraxModel& c, double brea
               0.01 * static_cast<double>(c.particles.size()));
 }
 
+// Every part of m has as many bricks as in c but `name`, which has `factor` times as many.
+void expect_one_part_multiplied(const ThoraxModel& m, const ThoraxModel& c, const std::string& name,
+                                std::size_t factor) {
+  for (const ThoraxPart& q : m.parts) {
+    const std::size_t before = part(c, q.name).hexes.size();
+    EXPECT_EQ(q.hexes.size(), q.name == name ? factor * before : before) << q.name;
+  }
+}
+
 // muscle_layers sets the bricks through the muscle ring alone: three layers at coarse
 // resolution (one by default there) triple the muscle and leave every other part as it is;
 // ring_refinement divides the ring's cells around and up, on the same surface; skin_layers divides
@@ -266,10 +275,7 @@ TEST(ThoraxGenerator, SoftTissueRefinementKeepsTheSurfaceAndTheOtherParts) {
   p.resolution = "coarse";
   p.muscle_layers = 3;
   const ThoraxModel m = generate_thorax(p);
-  for (const ThoraxPart& q : m.parts) {
-    const std::size_t before = part(c, q.name).hexes.size();
-    EXPECT_EQ(q.hexes.size(), q.name == "muscle" ? 3 * before : before) << q.name;
-  }
+  expect_one_part_multiplied(m, c, "muscle", 3);
   EXPECT_EQ(m.landmarks.chestband_nodes.size(), c.landmarks.chestband_nodes.size());
   // ring_refinement 2: four times the muscle and skin bricks (twice around, about twice up),
   // the bones and organs as they were
@@ -290,10 +296,7 @@ TEST(ThoraxGenerator, SoftTissueRefinementKeepsTheSurfaceAndTheOtherParts) {
   p.ring_refinement = 1;
   p.skin_layers = 2;
   const ThoraxModel sk = generate_thorax(p);
-  for (const ThoraxPart& q : sk.parts) {
-    const std::size_t before = part(c, q.name).hexes.size();
-    EXPECT_EQ(q.hexes.size(), q.name == "skin" ? 2 * before : before) << q.name;
-  }
+  expect_one_part_multiplied(sk, c, "skin", 2);
   ASSERT_EQ(sk.landmarks.chestband_nodes.size(), c.landmarks.chestband_nodes.size());
   for (std::size_t k = 0; k < c.landmarks.chestband_nodes.size(); ++k)
     for (int a = 0; a < 3; ++a)
