@@ -211,9 +211,9 @@ std::string validation_report(const std::vector<CaseRun>& runs, const ReportInfo
                        "hourglass modes (in the thorax, those under the impactor); the response "
                        "is not converged until a finer mesh there or a better element "
                        "formulation brings it down (the table below gives the parts; in the "
-                       "thorax `[thorax] ring_refinement` refines the muscle and skin alone, "
-                       "and bench/README.md shows the peak forces of cases A and B falling "
-                       "with it).\n\n",
+                       "thorax `[thorax] ring_refinement`, `muscle_layers` and `skin_layers` "
+                       "refine the muscle and skin alone, and bench/README.md shows the peak "
+                       "forces of cases A and B falling with them, not yet converged).\n\n",
                        r.energy.hourglass, 100.0 * r.energy.hourglass / e_in, e_in);
     if (const double pe = part_energy_total(r.parts); pe > 0.0) {
       s += "| part | elements | internal [J] | hourglass [J] | hourglass / internal |\n"
