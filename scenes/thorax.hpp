@@ -84,7 +84,9 @@ struct ThoraxParams {
                                   // bonded to it (m, 0.5-10 mm; ASSUMPTION 2.5 mm, thorax.cpp)
   int muscle_layers = 0;          // bricks through the muscle ring (1-8); 0: the resolution's
                                   // (coarse 1, default 2, fine 3)
-  int skin_layers = 1;            // bricks through the skin (1-4)
+  int skin_layers = 1;            // bricks through the skin (1-4); on a fine ring one brick gives
+                                  // way in hourglass modes under the impactor's edge
+                                  // (bench/README.md, "The soft-tissue pad under the face")
   int ring_refinement = 1;        // the muscle and skin ring's cells around and up divided by
                                   // this (1-4), the rest of the model as it is
   double ring_grading = 0.0;      // 0: the ring's cells uniform; g in (0, 0.8]: the same count,
