@@ -8,7 +8,7 @@
 # and prints the peak force (full model: 4 m dv/dt of the quarter model's projectile, over the
 # two 5 us history intervals around each row), the largest indentation, the force at 3 and 6 mm
 # of indentation, the hourglass share of the pad's energy at the largest indentation and the
-# energy balance error. About a minute on 2 threads.
+# energy balance error. About 20 s on 2 threads (a failed run is reported in the table).
 #
 #   scripts/pad_punch_study.sh [OUT]   (default OUT: out/pad_punch; needs a built build/blunt)
 #

@@ -264,6 +264,9 @@ void expect_one_part_multiplied(const ThoraxModel& m, const ThoraxModel& c, cons
     EXPECT_EQ(q.hexes.size(), q.name == name ? factor * before : before) << q.name;
   }
 }
+void expect_same_brick_counts(const ThoraxModel& m, const ThoraxModel& c) {
+  expect_one_part_multiplied(m, c, "", 1);
+}
 
 // muscle_layers sets the bricks through the muscle ring alone: three layers at coarse
 // resolution (one by default there) triple the muscle and leave every other part as it is;
@@ -315,7 +318,7 @@ TEST(ThoraxGenerator, RingGradingConcentratesTheCellsAtTheImpactPoint) {
   p.resolution = "coarse";
   p.ring_grading = 0.6;
   const ThoraxModel g = generate_thorax(p);
-  for (const ThoraxPart& q : g.parts) EXPECT_EQ(q.hexes.size(), part(c, q.name).hexes.size()) << q.name;
+  expect_same_brick_counts(g, c);
   expect_quality(g, "coarse");
   // (the breadth is the widest node of the whole skin: the coarser rows away from the impact
   // level sample the widest point less closely)
