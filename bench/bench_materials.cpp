@@ -14,10 +14,24 @@
 //   visco_ogden   SEBS organ gel, 2 Ogden + 2 Prony terms, nu 0.495 (stiffness hourglass)
 //   elastic_physical_hg  the elastic one with the physical hourglass form (kernels/hourglass.hpp)
 //                 instead of the viscous one: the form's cost
+//
+//   BM_MaterialPair/<check>/<threads>   the two sides of one issue-3 check timed alternately in
+//                 the same loop (per iteration, one untimed and 3 timed passes of each): counters `ratio` (the sum of
+//                 the numerator's times over the sum of the denominator's) and `ratio_median`
+//                 (the median of the per-iteration ratios), `num_ns` and `den_ns` (ns per
+//                 element). Why: this VM's speed drifts by 20-30 % over minutes, and the two
+//                 benchmarks of a ratio timed a minute apart carry that drift; timed in
+//                 alternation they see the same host.
+//     simd_over_scalar_elastic   scalar update / SIMD update, elastic   (target >= 3)
+//     simd_over_scalar_ogden     scalar update / SIMD update, Ogden     (target >= 3)
+//     jc_over_elastic            Johnson-Cook update / elastic update, SIMD (target <= 1.5)
+//     ogden_over_elastic_cycle   Ogden cycle / elastic cycle            (target <= 2)
 // Targets (issue 3, bench/README.md): SIMD >= 3x scalar for elastic and Ogden; Johnson-Cook
 // within 1.5x of elastic; the Ogden cycle within 2x of the elastic cycle.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <exception>
 #include <functional>
 #include <map>
@@ -127,6 +141,7 @@ void BM_MaterialCycle(benchmark::State& state, int which) {
   try {
     solver.step();
     solver.step();
+    ex.reset_stats();
     const AllocProbe probe;
     for (auto _ : state) solver.step();
     probe.check(state);
@@ -136,9 +151,137 @@ void BM_MaterialCycle(benchmark::State& state, int which) {
   }
   set_element_counters(state, kThoraxElements);
   state.counters["exec_threads"] = static_cast<double>(state.range(0));
+  const double it = static_cast<double>(state.iterations());
+  for (const PassStat& p : ex.stats())
+    if (p.calls > 0) state.counters["pass_us/" + p.name] = p.seconds * 1e6 / it;
+}
+
+// One side of a paired check: a callable that runs one pass (or cycle) of its model.
+using PassFn = std::function<void()>;
+
+// The element pass of material `which` (SIMD or scalar) on its cached block, as a callable.
+// `res` must outlive the callable. Returns an empty callable (and sets the error) if the warm-up
+// pass inverts an element.
+PassFn update_pass(benchmark::State& state, Executor& ex, int which, bool use_simd,
+                   std::vector<HexChunkResult>& res) {
+  Model& m = reset(which);
+  res.assign(m.hex_chunks.size(), HexChunkResult{});
+  HexChunkResult* r = res.data();
+  const int pass = ex.pass_id("hex.internal_force");
+  // why a std::function here: Executor::run takes one, and converting a lambda at every call
+  // would allocate inside the timed loop
+  const std::function<void(std::size_t)> body = [&m, r, use_simd](std::size_t c) {
+    hex_force_chunk(m, m.hex_chunks[c], kDt, r[c], use_simd);
+  };
+  PassFn fn = [&ex, &m, pass, body, r] {
+    ex.run(pass, m.hex_chunks.size(), body);
+    benchmark::DoNotOptimize(r);
+    benchmark::ClobberMemory();
+  };
+  fn();  // warm-up
+  for (const HexChunkResult& x : res)
+    if (x.bad >= 0) {
+      state.SkipWithError("inverted element in the benchmark state");
+      return {};
+    }
+  return fn;
+}
+
+// Passes of each side timed per iteration, after one untimed pass of that side: the two
+// models together do not fit in the caches, so a side's first pass after the other's would pay
+// for refilling them, which a stand-alone benchmark of that side does not.
+constexpr int kTimedPasses = 3;
+
+enum class PairKind { kUpdate, kCycle };
+struct PairSpec {
+  const char* name;
+  PairKind kind;
+  int num, den;          // material indices (kNames)
+  bool num_simd, den_simd;
+};
+const PairSpec kPairs[] = {
+    {"simd_over_scalar_elastic", PairKind::kUpdate, 0, 0, false, true},
+    {"simd_over_scalar_ogden", PairKind::kUpdate, 2, 2, false, true},
+    {"jc_over_elastic", PairKind::kUpdate, 1, 0, true, true},
+    {"ogden_over_elastic_cycle", PairKind::kCycle, 2, 0, true, true},
+};
+
+void BM_MaterialPair(benchmark::State& state, const PairSpec& spec) {
+  using Clock = std::chrono::steady_clock;
+  Executor& ex = executor(static_cast<int>(state.range(0)));
+  std::vector<HexChunkResult> res_num, res_den;
+  std::unique_ptr<Solver> s_num, s_den;
+  PassFn num, den;
+  try {
+    if (spec.kind == PairKind::kUpdate) {
+      num = update_pass(state, ex, spec.num, spec.num_simd, res_num);
+      // why not reset(den) when num == den: update_pass resets the shared model; the scalar
+      // and SIMD paths then run on the same state, which is what the check compares
+      den = update_pass(state, ex, spec.den, spec.den_simd, res_den);
+    } else {
+      SolverOptions opt;
+      opt.t_end = 1e6;  // s: never reached
+      s_num = std::make_unique<Solver>(reset(spec.num), ex, opt);
+      s_den = std::make_unique<Solver>(reset(spec.den), ex, opt);
+      for (Solver* s : {s_num.get(), s_den.get()}) {
+        s->step();
+        s->step();
+      }
+      num = [&s_num] { s_num->step(); };
+      den = [&s_den] { s_den->step(); };
+    }
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  if (!num || !den) return;  // the error is set
+  std::vector<double> ratios;
+  ratios.reserve(static_cast<std::size_t>(state.max_iterations));
+  double t_num = 0.0, t_den = 0.0;  // s
+  try {
+    const AllocProbe probe;
+    for (auto _ : state) {
+      num();  // untimed: refills the caches the other side's passes evicted
+      const Clock::time_point t0 = Clock::now();
+      for (int k = 0; k < kTimedPasses; ++k) num();
+      const Clock::time_point t1 = Clock::now();
+      den();  // untimed, likewise
+      const Clock::time_point t2 = Clock::now();
+      for (int k = 0; k < kTimedPasses; ++k) den();
+      const Clock::time_point t3 = Clock::now();
+      const double a = std::chrono::duration<double>(t1 - t0).count();
+      const double b = std::chrono::duration<double>(t3 - t2).count();
+      t_num += a;
+      t_den += b;
+      ratios.push_back(a / b);
+      state.SetIterationTime(a + b);
+    }
+    probe.check(state);
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  if (ratios.empty() || t_den <= 0.0) return;
+  const auto mid = ratios.begin() + static_cast<std::ptrdiff_t>(ratios.size() / 2);
+  std::nth_element(ratios.begin(), mid, ratios.end());
+  const double n = static_cast<double>(ratios.size()) * kTimedPasses *
+                   static_cast<double>(kThoraxElements);
+  state.counters["ratio"] = t_num / t_den;
+  state.counters["ratio_median"] = *mid;
+  state.counters["num_ns"] = 1e9 * t_num / n;
+  state.counters["den_ns"] = 1e9 * t_den / n;
+  state.counters["exec_threads"] = static_cast<double>(state.range(0));
 }
 
 const bool kRegistered = [] {
+  for (const PairSpec& p : kPairs) {
+    const std::string name = std::string("BM_MaterialPair/") + p.name;
+    benchmark::RegisterBenchmark(name.c_str(), BM_MaterialPair, p)
+        ->Arg(1)
+        ->Arg(2)
+        ->UseManualTime()
+        ->Unit(benchmark::kMicrosecond);
+  }
   for (int which = 0; which <= kPhysical; ++which) {
     for (bool simd : {true, false}) {
       const std::string name = std::string("BM_MaterialUpdate/") + kNames[which] +

@@ -4,8 +4,8 @@
 #
 #   scripts/bench.sh            full sweep: every benchmark, min time 0.5 s, 3 repetitions, medians
 #   scripts/bench.sh --short    CI: a few small cases, BM_WholeCycle/37000/{1,2}, the material
-#                               checks (elastic, Johnson-Cook, Ogden), BM_ContactCycle/37000,
-#                               BM_SphCycle/26100 and BM_ThoraxCycle/{surhubyx,hubyx}/{1,2},
+#                               checks (elastic, Johnson-Cook, Ogden, separate and paired),
+#                               BM_ContactCycle/37000, BM_SphCycle/26100, BM_ThoraxCycle/*/{1,2},
 #                               min time 0.05 s
 #   scripts/bench.sh --no-build run the existing binary as it is
 #   scripts/bench.sh -- ARGS    extra arguments for blunt_bench (e.g. -- --benchmark_filter=HexForce)
@@ -27,7 +27,7 @@ while [[ $# -gt 0 ]]; do
     --short) mode=short ;;
     --full) mode=full ;;
     --no-build) build=0 ;;
-    -h|--help) sed -n '2,13p' "$root/scripts/bench.sh" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,16p' "$root/scripts/bench.sh" | sed 's/^# \{0,1\}//'; exit 0 ;;
     --) shift; extra=("$@"); break ;;
     *) echo "bench.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
@@ -67,7 +67,7 @@ if [[ $mode == short ]]; then
   # why: 1.7.1 takes plain seconds (0.05), not "0.05s"; the filter is matched against the
   # internal name, which ends in /real_time, so it is not anchored after the thread count
   args=(
-    "--benchmark_filter=^BM_(HexForce|Assembly|Integrate|WholeCycle)/1000/|^BM_(HexForce|WholeCycle)/37000/|^BM_Material(Update|Cycle)/(elastic|johnson_cook|ogden)/|^BM_ContactCycle/|^BM_SphCycle/26100/|^BM_ThoraxCycle/"
+    "--benchmark_filter=^BM_(HexForce|Assembly|Integrate|WholeCycle)/1000/|^BM_(HexForce|WholeCycle)/37000/|^BM_Material(Update|Cycle)/(elastic|johnson_cook|ogden)/|^BM_MaterialPair/|^BM_ContactCycle/|^BM_SphCycle/26100/|^BM_ThoraxCycle/"
     --benchmark_min_time=0.05 "${common[@]}"
   )
   label="short: min time 0.05 s, medians of 3 interleaved repetitions"

@@ -238,7 +238,7 @@ def write_markdown(rows, ctx, path, out_md, png_name, label, data):
                        + f" | {fmt(other)} | {fmt(r.get('cycles_per_s'), 0)} |")
         out.append("")
 
-    out.extend(material_lines(collect_materials(data)[0]))
+    out.extend(material_lines(collect_materials(data)[0], data))
     out.extend(contact_lines(data))
     out.extend(sph_lines(data))
     out.extend(thorax_lines(data))
@@ -282,14 +282,19 @@ def collect_materials(data):
     return vals, errors
 
 
-def material_lines(vals):
-    if not vals:
+def material_lines(vals, data):
+    """The dashboard's Materials section: the table of the separate benchmarks, the issue-3
+    checks from them, and the same checks from the paired benchmarks (BM_MaterialPair)."""
+    paired = collect_material_pairs(data)
+    if not vals and not paired:
         return []
-    out = ["## Materials (37 000-element block)", "",
-           "`BM_MaterialUpdate`: the element pass alone; `BM_MaterialCycle`: `Solver::step()`. "
-           "ns per element (update) or per element-cycle (cycle).", "",
-           "| material | update simd 1 t | update simd 2 t | update scalar 1 t | "
-           "update scalar 2 t | cycle 1 t | cycle 2 t |", "|---|---:|---:|---:|---:|---:|---:|"]
+    out = ["## Materials (37 000-element block)", ""]
+    if vals:
+        out += ["`BM_MaterialUpdate`: the element pass alone; `BM_MaterialCycle`: "
+                "`Solver::step()`. ns per element (update) or per element-cycle (cycle).", "",
+                "| material | update simd 1 t | update simd 2 t | update scalar 1 t | "
+                "update scalar 2 t | cycle 1 t | cycle 2 t |",
+                "|---|---:|---:|---:|---:|---:|---:|"]
     mats = sorted({k[1] for k in vals}, key=lambda m: ["elastic", "johnson_cook", "ogden",
                                                        "visco_ogden"].index(m)
                   if m in ("elastic", "johnson_cook", "ogden", "visco_ogden") else 9)
@@ -298,8 +303,8 @@ def material_lines(vals):
                  vals.get(("Update", m, "scalar", 1)), vals.get(("Update", m, "scalar", 2)),
                  vals.get(("Cycle", m, "simd", 1)), vals.get(("Cycle", m, "simd", 2))]
         out.append(f"| {m} | " + " | ".join(fmt(c) for c in cells) + " |")
-    out += ["", "| check (per thread count) | target | 1 thread | 2 threads | status |",
-            "|---|---|---:|---:|---|"]
+    if vals:
+        out.append("")
 
     def ratio(a, b, t):
         x, y = vals.get(a + (t,)), vals.get(b + (t,))
@@ -309,8 +314,24 @@ def material_lines(vals):
              (("Update", "ogden", "scalar"), ("Update", "ogden", "simd")),
              (("Update", "johnson_cook", "simd"), ("Update", "elastic", "simd")),
              (("Cycle", "ogden", "simd"), ("Cycle", "elastic", "simd"))]
-    for (text, sense, target), (a, b) in zip(MATERIAL_TARGETS, pairs):
-        r = [ratio(a, b, t) for t in (1, 2)]
+    if vals:
+        out += check_table("from separate benchmarks" if paired else "",
+                           [[ratio(a, b, t) for t in (1, 2)] for a, b in pairs])
+    if paired:
+        out += ["`BM_MaterialPair`: the two sides of each check timed in alternation in one "
+                "loop, so both see the same host (ratios from separate benchmarks, timed up to "
+                "minutes apart, carry this VM's drift).", ""]
+        out += check_table("paired", [[paired.get((c, t)) for t in (1, 2)]
+                                      for c in MATERIAL_PAIR_CHECKS])
+    return out
+
+
+def check_table(kind, ratios):
+    """The issue-3 checks as a table: one row per MATERIAL_TARGETS entry, `ratios` its
+    [1-thread, 2-thread] values (None where not run)."""
+    head = "check (per thread count)" + (f", {kind}" if kind else "")
+    out = [f"| {head} | target | 1 thread | 2 threads | status |", "|---|---|---:|---:|---|"]
+    for (text, sense, target), r in zip(MATERIAL_TARGETS, ratios):
         ok = [x is not None and (x >= target if sense == "ge" else x <= target) for x in r]
         status = "–" if all(x is None for x in r) else ("PASS" if all(ok) else "FAIL")
         out.append(f"| {text} | {'>=' if sense == 'ge' else '<='} {target} | "
@@ -318,6 +339,18 @@ def material_lines(vals):
                    + f" | {status} |")
     out.append("")
     return out
+
+
+MATERIAL_PAIR_RE = re.compile(r"^BM_MaterialPair/(?P<check>[a-z_]+)/(?P<threads>\d+)(?:/.*)?$")
+# the BM_MaterialPair check of each MATERIAL_TARGETS row, in order
+MATERIAL_PAIR_CHECKS = ["simd_over_scalar_elastic", "simd_over_scalar_ogden", "jc_over_elastic",
+                        "ogden_over_elastic_cycle"]
+
+
+def collect_material_pairs(data):
+    """{(check, threads): ratio} of the BM_MaterialPair benchmarks (medians, or single runs)."""
+    rows = median_rows(data, MATERIAL_PAIR_RE, key=lambda m: (m["check"], int(m["threads"])))
+    return {k: b["ratio"] for k, b in rows.items() if not b.get("error_occurred") and "ratio" in b}
 
 
 def median_rows(data, regex, key=lambda m: m.groups()):
@@ -511,6 +544,9 @@ def main():
     print(f"bench_dashboard.py: wrote {out_md} and {out_png} ({len(rows)} benchmarks)")
     errors = sorted(f"{k[0]}/{k[1]}/{k[2]}: {r['error']}" for k, r in rows.items() if r.get("error"))
     errors += collect_materials(data)[1]
+    errors += [f"{b.get('run_name') or b.get('name')}: {b.get('error_message', 'error')}"
+               for b in data["benchmarks"] if b.get("error_occurred")
+               and MATERIAL_PAIR_RE.match(b.get("run_name") or b.get("name", ""))]
     for e in errors:
         print(f"bench_dashboard.py: benchmark error: {e}", file=sys.stderr)
     if errors and args.strict:
