@@ -324,8 +324,8 @@ void read_thorax(Tab& t, SceneSpec& spec, const std::string& library) {
   if (!(p.muscle_bond >= 0.0005 && p.muscle_bond <= 0.010))
     t.fail("muscle_bond", "must be 0.5 to 10 mm (the muscle's nodes within it of a bone are bonded)");
   p.muscle_layers = static_cast<int>(t.integer("muscle_layers", 0));
-  if (p.muscle_layers < 0 || p.muscle_layers > 8)
-    t.fail("muscle_layers", "must be 1 to 8 (or 0: the resolution's)");
+  if (p.muscle_layers < 0 || p.muscle_layers > 16)
+    t.fail("muscle_layers", "must be 1 to 16 (or 0: the resolution's)");
   p.skin_layers = static_cast<int>(t.integer("skin_layers", 1));
   if (p.skin_layers < 1 || p.skin_layers > 4) t.fail("skin_layers", "must be 1 to 4");
   p.ring_refinement = static_cast<int>(t.integer("ring_refinement", 1));

@@ -914,8 +914,8 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
                          params.sternum_length})
     if (!(v >= 0.0) || !std::isfinite(v))
       throw InputError("thorax: anatomical dimensions must not be negative");
-  if (params.muscle_layers < 0 || params.muscle_layers > 8)
-    throw InputError("thorax: muscle_layers must be 1 to 8 (or 0: the resolution's)");
+  if (params.muscle_layers < 0 || params.muscle_layers > 16)
+    throw InputError("thorax: muscle_layers must be 1 to 16 (or 0: the resolution's)");
   if (!(params.muscle_bond >= 0.0005 && params.muscle_bond <= 0.010))
     throw InputError("thorax: muscle_bond must be 0.5 to 10 mm");
   if (params.skin_layers < 1 || params.skin_layers > 4)

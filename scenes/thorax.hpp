@@ -82,7 +82,7 @@ struct ThoraxParams {
   double skin_thickness = 0.0;    // 0: generator's value
   double muscle_bond = 0.0025;    // the muscle's inner nodes within this of a bone's surface are
                                   // bonded to it (m, 0.5-10 mm; ASSUMPTION 2.5 mm, thorax.cpp)
-  int muscle_layers = 0;          // bricks through the muscle ring (1-8); 0: the resolution's
+  int muscle_layers = 0;          // bricks through the muscle ring (1-16); 0: the resolution's
                                   // (coarse 1, default 2, fine 3)
   int skin_layers = 1;            // bricks through the skin (1-4); on a fine ring one brick gives
                                   // way in hourglass modes under the impactor's edge

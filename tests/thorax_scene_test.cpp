@@ -122,7 +122,7 @@ TEST(ThoraxScene, BadInputNamesTheKey) {
   EXPECT_NE(error_of("rib_diameter = \"3 kg\"").find("rib_diameter"), std::string::npos);
   EXPECT_NE(error_of("[thorax.impactor]\nmass = \"140 g\"").find("speed"), std::string::npos);
   EXPECT_NE(error_of("support = \"glued\"").find("bad.toml"), std::string::npos);
-  EXPECT_NE(error_of("muscle_layers = 12").find("muscle_layers"), std::string::npos);
+  EXPECT_NE(error_of("muscle_layers = 17").find("muscle_layers"), std::string::npos);
   EXPECT_NE(error_of("skin_layers = 5").find("skin_layers"), std::string::npos);
   EXPECT_NE(error_of("muscle_bond = \"20 mm\"").find("muscle_bond"), std::string::npos);
   EXPECT_NE(error_of("muscle_bond = \"2 kg\"").find("muscle_bond"), std::string::npos);
