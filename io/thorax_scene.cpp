@@ -329,7 +329,7 @@ void read_thorax(Tab& t, SceneSpec& spec, const std::string& library) {
   p.skin_layers = static_cast<int>(t.integer("skin_layers", 1));
   if (p.skin_layers < 1 || p.skin_layers > 4) t.fail("skin_layers", "must be 1 to 4");
   p.ring_refinement = static_cast<int>(t.integer("ring_refinement", 1));
-  if (p.ring_refinement < 1 || p.ring_refinement > 4) t.fail("ring_refinement", "must be 1 to 4");
+  if (p.ring_refinement < 1 || p.ring_refinement > 8) t.fail("ring_refinement", "must be 1 to 8");
   p.ring_grading = t.number("ring_grading", 0.0);
   if (!(p.ring_grading >= 0.0 && p.ring_grading <= 0.8))
     t.fail("ring_grading", "must be in [0, 0.8] (0: uniform cells)");

@@ -920,8 +920,8 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
     throw InputError("thorax: muscle_bond must be 0.5 to 10 mm");
   if (params.skin_layers < 1 || params.skin_layers > 4)
     throw InputError("thorax: skin_layers must be 1 to 4");
-  if (params.ring_refinement < 1 || params.ring_refinement > 4)
-    throw InputError("thorax: ring_refinement must be 1 to 4");
+  if (params.ring_refinement < 1 || params.ring_refinement > 8)
+    throw InputError("thorax: ring_refinement must be 1 to 8");
   if (!(params.ring_grading >= 0.0 && params.ring_grading <= 0.8))
     throw InputError("thorax: ring_grading must be in [0, 0.8]");
   // the swept sections: surhubyx the resin solids, hubyx the trabecular cores

@@ -88,7 +88,7 @@ struct ThoraxParams {
                                   // way in hourglass modes under the impactor's edge
                                   // (bench/README.md, "The soft-tissue pad under the face")
   int ring_refinement = 1;        // the muscle and skin ring's cells around and up divided by
-                                  // this (1-4), the rest of the model as it is
+                                  // this (1-8), the rest of the model as it is
   double ring_grading = 0.0;      // 0: the ring's cells uniform; g in (0, 0.8]: the same count,
                                   // (1 - g) times the size at the impact point (the front
                                   // midline at the impact level), (1 + g) at the back and ends
