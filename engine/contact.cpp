@@ -655,14 +655,41 @@ void plane_test(const SurfaceContact& c, std::int32_t from, std::int32_t to, con
 // The running choice of a slave's segment over its projected candidates.
 struct SegmentChoice {
   std::int32_t seg = -1;
+  bool explained = false;
   bool shallow = false;
   QuadProjection best;
 };
 
+// The slave's last step, for telling the face it came through from faces it merely lies behind
+// (nodes == nullptr: no history, as for the initial-penetration report).
+struct Approach {
+  const NodeStore* nodes = nullptr;
+  Vec3<double> v_slave{0, 0, 0};  // m/s, v_{n-1/2}
+  double dt_prev = 0.0;           // s
+  double pen_prev = 0.0;          // m, its penetration in the last cycle (0: not in contact)
+};
+
+// Whether the slave's penetration pen of segment seg (projection pr) is what its approach in the
+// last step can explain: the growth beyond the approach (the entry depth of surface_contact_chunk)
+// under a tenth of the margin. A jump beyond that is a face the slave did not come through.
+bool approach_explains(const SurfaceContact& c, const Approach& ap, std::size_t seg,
+                       const QuadProjection& pr, double pen) {
+  if (ap.nodes == nullptr) return true;
+  const NodeStore& n = *ap.nodes;
+  const auto& q = c.segments[seg];
+  Vec3<double> vm{0, 0, 0};
+  for (int a = 0; a < 4; ++a) {
+    const auto i = static_cast<std::size_t>(q[static_cast<std::size_t>(a)]);
+    vm = vm + pr.w[a] * Vec3<double>{n.vx[i], n.vy[i], n.vz[i]};
+  }
+  const double grow = std::max(-dot(ap.v_slave - vm, pr.normal), 0.0) * ap.dt_prev;
+  return pen - ap.pen_prev <= grow + 0.1 * c.margin;
+}
+
 // Takes the projected pairs [from, to) of the block (one slave's, in its candidates' order) into
 // the choice; prev is the slave's segment of the last cycle (-1: none).
-void choose_segment(const SurfaceContact& c, std::int32_t prev, const PairBlock& pb,
-                    std::size_t from, std::size_t to, SegmentChoice& ch) {
+void choose_segment(const SurfaceContact& c, std::int32_t prev, const Approach& ap,
+                    const PairBlock& pb, std::size_t from, std::size_t to, SegmentChoice& ch) {
   const double reach = contact_reach(c);
   for (std::size_t h = from; h < to; ++h) {
     const auto seg = static_cast<std::size_t>(pb.seg[h]);
@@ -686,19 +713,30 @@ void choose_segment(const SurfaceContact& c, std::int32_t prev, const PairBlock&
     // face of an impactor, next to the side face whose plane it is behind) is not pushed
     // sideways by the side face. (Locally the two are mirror images; only the history tells.)
     if (!inside && static_cast<std::int32_t>(seg) != prev) continue;
-    // Which face a node inside the master went through. Among the shallow candidates (less
-    // than an eighth of the mean edge behind the face), the deepest: a node pushed through a
-    // face near an edge also lies on the side faces of that edge, with no penetration of them.
-    // Deeper candidates only when there is no shallow one, and then the shallowest: for a
-    // thin master (an impactor's plate) the side faces across the body lie that deep behind
-    // the node that has just come through the bottom face.
+    // Which face a node inside the master went through. First the faces whose penetration
+    // the slave's approach in the last step explains (approach_explains): a node of a fine
+    // slave mesh that has just come through the top face of a coarse master brick, a few
+    // millimetres from its side face, lies that far behind the side face's plane too, and the
+    // side face would take it with all that depth as entry depth, which the spring does not
+    // resist, and let it through (tests/contact_test.cpp, FineMasterOnACoarseSlaveNeedsBothWays).
+    // Then, among the shallow candidates (less than an eighth of the mean edge behind the face),
+    // the deepest: a node pushed through a face near an edge also lies on the side faces of that
+    // edge, with no penetration of them. Deeper candidates only when there is no shallow one, and
+    // then the shallowest: for a thin master (an impactor's plate) the side faces across the body
+    // lie that deep behind the node that has just come through the bottom face.
+    const QuadProjection pr = pb.projection(h);
+    const bool explained = approach_explains(c, ap, seg, pr, c.thickness - g);
     const bool shallow = g > c.thickness - 0.25 * c.margin;
-    const bool better = ch.seg < 0 || (shallow && !ch.shallow) ||
-                        (shallow == ch.shallow && (shallow ? g < ch.best.gap : g > ch.best.gap));
+    const bool better =
+        ch.seg < 0 || (explained && !ch.explained) ||
+        (explained == ch.explained &&
+         ((shallow && !ch.shallow) ||
+          (shallow == ch.shallow && (shallow ? g < ch.best.gap : g > ch.best.gap))));
     if (better) {
-      ch.best = pb.projection(h);
+      ch.best = pr;
       ch.best.gap = g;
       ch.seg = static_cast<std::int32_t>(seg);
+      ch.explained = explained;
       ch.shallow = shallow;
     }
   }
@@ -708,7 +746,7 @@ void choose_segment(const SurfaceContact& c, std::int32_t prev, const PairBlock&
 // point on it; prev is the segment of the last cycle (-1: none). Any number of candidates: they
 // are taken a block at a time.
 std::int32_t select_segment(const Model& m, const SurfaceContact& c, std::size_t k,
-                            std::int32_t prev, QuadProjection& best) {
+                            std::int32_t prev, QuadProjection& best, const Approach& ap = {}) {
   const Vec3<double> p = slave_x(m, c, k);
   SegmentChoice ch;
   PairBlock pb;
@@ -717,7 +755,7 @@ std::int32_t select_segment(const Model& m, const SurfaceContact& c, std::size_t
     pb.count = 0;
     plane_test(c, j, to, p, pb);
     project_pairs(m.nodes, c, pb);
-    choose_segment(c, prev, pb, 0, pb.count, ch);
+    choose_segment(c, prev, ap, pb, 0, pb.count, ch);
     j = to;
   }
   best = ch.best;
@@ -727,16 +765,20 @@ std::int32_t select_segment(const Model& m, const SurfaceContact& c, std::size_t
 // The segments of the slaves c.active[begin, end) (at most kSurfaceChunk) into seg and best:
 // their candidates that pass the plane test are projected together, a block at a time.
 void select_segments(const Model& m, const SurfaceContact& c, std::uint32_t begin,
-                     std::uint32_t end, std::int32_t* seg, QuadProjection* best) {
+                     std::uint32_t end, double dt_prev, std::int32_t* seg, QuadProjection* best) {
   PairBlock pb;
   std::size_t start[kSurfaceChunk + 1];
   std::uint32_t pending = begin;  // the first slave whose pairs are in the block
+  auto approach = [&](std::size_t k) {
+    return Approach{&m.nodes, slave_v(m, c.particle_slaves, c.slaves[k]), dt_prev,
+                    c.hit[k] >= 0 ? c.hit_pen[k] : 0.0};
+  };
   auto flush = [&](std::uint32_t upto) {
     project_pairs(m.nodes, c, pb);
     for (std::uint32_t j = pending; j < upto; ++j) {
       SegmentChoice ch;
       const auto k = static_cast<std::size_t>(c.active[j]);
-      choose_segment(c, c.hit[k], pb, start[j - begin], start[j - begin + 1], ch);
+      choose_segment(c, c.hit[k], approach(k), pb, start[j - begin], start[j - begin + 1], ch);
       seg[j - begin] = ch.seg;
       best[j - begin] = ch.best;
     }
@@ -749,7 +791,7 @@ void select_segments(const Model& m, const SurfaceContact& c, std::uint32_t begi
     const auto ncand = static_cast<std::size_t>(to - from);
     if (pb.count + ncand > PairBlock::kCap) flush(j);
     if (ncand > PairBlock::kCap) {  // a slave with more candidates than a block: on its own
-      seg[j - begin] = select_segment(m, c, k, c.hit[k], best[j - begin]);
+      seg[j - begin] = select_segment(m, c, k, c.hit[k], best[j - begin], approach(k));
       pending = j + 1;
       continue;
     }
@@ -769,7 +811,7 @@ void surface_contact_chunk(Model& m, SurfaceContact& c, std::uint32_t begin, std
   QuadProjection sel_best[kSurfaceChunk];
   for (std::uint32_t j = begin; j < end; ++j) {
     if ((j - begin) % kSurfaceChunk == 0)  // the segments of the next kSurfaceChunk slaves
-      select_segments(m, c, j, std::min(j + kSurfaceChunk, end), sel, sel_best);
+      select_segments(m, c, j, std::min(j + kSurfaceChunk, end), dt_prev, sel, sel_best);
     const auto k = static_cast<std::size_t>(c.active[j]);
     const std::int32_t prev = c.hit[k];
     c.hit[k] = -1;

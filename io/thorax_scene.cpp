@@ -334,6 +334,9 @@ void read_thorax(Tab& t, SceneSpec& spec, const std::string& library) {
   if (!(p.ring_grading >= 0.0 && p.ring_grading <= 0.8))
     t.fail("ring_grading", "must be in [0, 0.8] (0: uniform cells)");
   p.support = t.str("support", p.support);
+  p.muscle_contact = t.str("muscle_contact", p.muscle_contact);
+  if (p.muscle_contact != "one_way" && p.muscle_contact != "two_way")
+    t.fail("muscle_contact", "must be \"one_way\" or \"two_way\"");
   HourglassParams hg = kThoraxHourglass;
   if (t.has("hourglass")) {
     Tab h = t.sub("hourglass");

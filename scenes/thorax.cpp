@@ -895,6 +895,9 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
   }
   if (params.support != "free" && params.support != "spine_ends")
     throw InputError("thorax: unknown support '" + params.support + "' (free or spine_ends)");
+  if (params.muscle_contact != "one_way" && params.muscle_contact != "two_way")
+    throw InputError("thorax: unknown muscle_contact '" + params.muscle_contact +
+                     "' (one_way or two_way)");
   // Percentile length scales: ANSUR II men 2012 stature 1756 +- 69 mm (bir2004.md); the 5th and
   // 95th percentiles (mean -+ 1.645 SD) are 1642.5 and 1869.5 mm, i.e. 0.9354 and 1.0646 of the
   // mean. Stature, not chest depth (+-17 %), because the skeleton scales with stature.
@@ -1740,16 +1743,23 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
   // muscle's (finer, several per bone face) nodes as slaves on the bones' faces, the springs of
   // several slaves added up on one light node of the sternum's edge and drove it unstable in
   // the case-A run (the energy balance then gained 13 J in 0.1 ms).
+  // LIMITATION of one way (measured, bench/README.md "The soft-tissue mesh and the muscle's
+  // contact with the bones"): on a ring finer than the bones (ring_refinement 4 and up) the
+  // muscle's nodes between the sternum's sparse nodes go through its faces, 7-14 mm deep in case
+  // A; muscle_contact = "two_way" adds the muscle's nodes as slaves on the bones' faces (the
+  // instability above did not recur: energy balance within 0.02 % over 2.5 ms).
+  const bool muscle_two_way = P.muscle_contact == "two_way";
   if (!hubyx) {
-    model.contacts.push_back({{"muscle"}, {"ribs", "cartilage", "sternum", "spine"}, false, false});
+    model.contacts.push_back(
+        {{"muscle"}, {"ribs", "cartilage", "sternum", "spine"}, false, muscle_two_way});
     model.contacts.push_back({walls, organs_all, false});
   } else {
     // the shell spine in contacts of its own: a contact gives all its slave nodes the largest
     // half thickness of its shell slave parts (scenes/builder.cpp), which would put the bricks'
     // nodes 1 mm off their faces (and 9 rib nodes initially inside the organs at default)
     const std::vector<std::string> cores = {"ribs", "cartilage", "sternum"};
-    model.contacts.push_back({{"muscle"}, cores, false, false});
-    model.contacts.push_back({{"muscle"}, {"spine"}, false, false});
+    model.contacts.push_back({{"muscle"}, cores, false, muscle_two_way});
+    model.contacts.push_back({{"muscle"}, {"spine"}, false, muscle_two_way});
     // KNOWN (coarse only): the thin coarse ribs (7.6 mm, 24 mm stations) can pass between the
     // rays that cut the organs, and 5 nodes of the left lung start inside them; their penalty
     // springs release about 2 J in the first 20 us (accounted for: the balance error stays

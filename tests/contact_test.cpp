@@ -663,6 +663,62 @@ TEST(Contact, ShellSegmentsOnBothSidesAtHalfTheirThickness) {
     }
 }
 
+// A finely meshed soft pad (8 x 8 x 2 cells) dropped at 5 m/s onto a stiff base of a single
+// brick, which is wider than the pad: the base's top face has only its four corner nodes, all
+// outside the pad's footprint. With the base's nodes as the only slaves (one way) nothing stops
+// the pad, which goes through the base's face; two way, the pad's nodes are slaves on that face
+// too and stop on it. This is the thorax's muscle on its coarse bones at a fine ring
+// ([thorax] muscle_contact; bench/README.md, "The soft-tissue mesh and the muscle's contact
+// with the bones").
+std::string fine_on_coarse_scene(bool two_way) {
+  std::string t =
+      "[run]\nend_time = \"300 us\"\n\n"
+      "[materials.steel]\nmodel = \"elastic\"\ndensity = \"7850 kg/m^3\"\n"
+      "young_modulus = \"210 GPa\"\npoisson_ratio = 0.3\n\n"
+      "[materials.gel]\nmodel = \"elastic\"\ndensity = \"1000 kg/m^3\"\n"
+      "young_modulus = \"10 MPa\"\npoisson_ratio = 0.45\n\n"
+      "[parts.base]\nmaterial = \"steel\"\nblock = { origin = [\"-10 mm\", \"-10 mm\", "
+      "\"-10 mm\"], size = [\"20 mm\", \"20 mm\", \"10 mm\"], divisions = [1, 1, 1] }\n\n"
+      "[parts.pad]\nmaterial = \"gel\"\nhourglass = { form = \"stiffness\", coefficient = 0.1 }\n"
+      "block = { origin = [\"-8 mm\", \"-8 mm\", \"0.05 mm\"], "
+      "size = [\"16 mm\", \"16 mm\", \"4 mm\"], divisions = [8, 8, 2] }\n\n"
+      "[node_sets.bottom]\npart = \"base\"\nface = \"z-\"\n\n"
+      "[[boundary]]\nnode_set = \"bottom\"\ntype = \"fixed\"\n\n"
+      "[[contact]]\nmaster_parts = \"pad\"\nslave_parts = \"base\"\n";
+  t += std::string("two_way = ") + (two_way ? "true" : "false") + "\n\n";
+  t += "[[initial_velocity]]\npart = \"pad\"\nvelocity = [\"0 m/s\", \"0 m/s\", \"-5 m/s\"]\n";
+  return t;
+}
+
+TEST(Contact, FineMasterOnACoarseSlaveNeedsBothWays) {
+  for (const bool two_way : {false, true}) {
+    SCOPED_TRACE(two_way ? "two way" : "one way");
+    BuiltScene s = build_scene(read_scene_string(fine_on_coarse_scene(two_way), "s.toml"));
+    Executor ex(1);
+    Solver solver(s.model, ex, s.options);
+    const NodeStore& n = s.model.nodes;
+    const Part& pad =
+        s.model.registry.parts[static_cast<std::size_t>(s.model.registry.find_part("pad"))];
+    double lowest = 1e9;  // the pad's lowest node over the run, m (the base's face: z = 0)
+    double vz_end = 0.0;  // the pad's mean velocity at the end, m/s
+    while (!solver.finished()) {
+      solver.step();
+      for (const std::int32_t i : pad.nodes) lowest = std::min(lowest, n.z[static_cast<std::size_t>(i)]);
+    }
+    for (const std::int32_t i : pad.nodes) vz_end += n.vz[static_cast<std::size_t>(i)];
+    vz_end /= static_cast<double>(pad.nodes.size());
+    if (two_way) {
+      // stopped on the face within the penalty's penetration (micrometres), and bounced
+      EXPECT_GT(lowest, -0.02e-3);
+      EXPECT_GT(vz_end, 0.0);
+      EXPECT_LT(std::abs(solver.energy().relative_error), 0.02);
+    } else {
+      // in 300 us at 5 m/s the pad moves 1.5 mm: with nothing to stop it, 1.4 mm into the base
+      EXPECT_LT(lowest, -1.0e-3);
+    }
+  }
+}
+
 std::string error_of(const std::string& text) {
   try {
     read_scene_string(text, "c.toml");

@@ -125,6 +125,7 @@ TEST(ThoraxScene, BadInputNamesTheKey) {
   EXPECT_NE(error_of("muscle_layers = 17").find("muscle_layers"), std::string::npos);
   EXPECT_NE(error_of("skin_layers = 5").find("skin_layers"), std::string::npos);
   EXPECT_NE(error_of("ring_refinement = 9").find("ring_refinement"), std::string::npos);
+  EXPECT_NE(error_of("muscle_contact = \"glued\"").find("muscle_contact"), std::string::npos);
   EXPECT_NE(error_of("muscle_bond = \"20 mm\"").find("muscle_bond"), std::string::npos);
   EXPECT_NE(error_of("muscle_bond = \"2 kg\"").find("muscle_bond"), std::string::npos);
   EXPECT_NE(error_of("hourglass = { form = \"sticky\" }").find("hourglass.form"),

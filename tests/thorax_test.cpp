@@ -465,6 +465,23 @@ TEST(ThoraxGenerator, LandmarksTiesAndContacts) {
     for (const auto& n : c.slave) EXPECT_TRUE(names.count(n)) << n;
   }
   EXPECT_EQ(particle_contacts, 1);
+  // the muscle against the bones: one way (the bones' nodes on its faces) unless muscle_contact
+  // asks for both
+  auto muscle_on_bones = [](const ThoraxModel& tm) {
+    for (const ThoraxContact& c : tm.contacts)
+      if (c.master == std::vector<std::string>{"muscle"} &&
+          std::find(c.slave.begin(), c.slave.end(), "sternum") != c.slave.end())
+        return &c;
+    return static_cast<const ThoraxContact*>(nullptr);
+  };
+  ASSERT_NE(muscle_on_bones(m), nullptr);
+  EXPECT_FALSE(muscle_on_bones(m)->two_way);
+  ThoraxParams both = p;
+  both.support = "free";
+  both.muscle_contact = "two_way";
+  const ThoraxModel m2 = generate_thorax(both);
+  ASSERT_NE(muscle_on_bones(m2), nullptr);
+  EXPECT_TRUE(muscle_on_bones(m2)->two_way);
 }
 
 // No node of a part inside another part's closed surface, except the nodes the two share and
@@ -656,6 +673,7 @@ TEST(ThoraxGenerator, BadInputIsAnInputError) {
   EXPECT_THROW(gen([](ThoraxParams& p) { p.resolution = "medium"; }), InputError);
   EXPECT_THROW(gen([](ThoraxParams& p) { p.ring_refinement = 0; }), InputError);
   EXPECT_THROW(gen([](ThoraxParams& p) { p.ring_refinement = 9; }), InputError);
+  EXPECT_THROW(gen([](ThoraxParams& p) { p.muscle_contact = "glued"; }), InputError);
   EXPECT_THROW(gen([](ThoraxParams& p) { p.muscle_layers = 17; }), InputError);
   EXPECT_THROW(gen([](ThoraxParams& p) { p.skin_layers = 0; }), InputError);
   EXPECT_THROW(gen([](ThoraxParams& p) { p.variant = "walt"; }), InputError);
