@@ -1739,15 +1739,18 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
   const std::vector<std::string> walls = {"ribs", "cartilage", "sternum", "spine", "muscle"};
   // the muscle against the bones where it is not bonded (over most of the cage its inner surface
   // lies 1 mm or more off the bones, beyond the tie's tolerance): the impact load reaches the
-  // sternum and the ribs through it. One way, the bones' nodes on the muscle's faces: with the
-  // muscle's (finer, several per bone face) nodes as slaves on the bones' faces, the springs of
-  // several slaves added up on one light node of the sternum's edge and drove it unstable in
-  // the case-A run (the energy balance then gained 13 J in 0.1 ms).
-  // LIMITATION of one way (measured, bench/README.md "The soft-tissue mesh and the muscle's
-  // contact with the bones"): on a ring finer than the bones (ring_refinement 4 and up) the
-  // muscle's nodes between the sternum's sparse nodes go through its faces, 7-14 mm deep in case
-  // A; muscle_contact = "two_way" adds the muscle's nodes as slaves on the bones' faces (the
-  // instability above did not recur: energy balance within 0.02 % over 2.5 ms).
+  // sternum and the ribs through it. It was one way until 2026-12-22, the bones' nodes on the
+  // muscle's faces: with the muscle's (finer, several per bone face) nodes as slaves on the
+  // bones' faces, the springs of several slaves added up on one light node of the sternum's edge
+  // and drove it unstable in the case-A run (the energy balance then gained 13 J in 0.1 ms).
+  // But one way fails on a finer ring (measured, bench/README.md "The soft-tissue mesh and the
+  // muscle's contact with the bones"): from ring_refinement 4 the muscle's nodes between the
+  // sternum's sparse nodes go through its faces, 7-14 mm deep in case
+  // A. So the default is muscle_contact = "two_way", which adds the muscle's nodes as slaves on
+  // the bones' faces. The instability above did not recur (the entry depth of engine/contact.hpp
+  // and the choice of the face a slave came through have come since): the full Bir cases A, B
+  // and C run with energy balances within 0.5 %, and at the default mesh their peak forces move
+  // by 0.3 % or less, the chest band by 0.5 % and VCmax by 0.7 % (bench/README.md).
   const bool muscle_two_way = P.muscle_contact == "two_way";
   if (!hubyx) {
     model.contacts.push_back(

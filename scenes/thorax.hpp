@@ -82,11 +82,12 @@ struct ThoraxParams {
   double skin_thickness = 0.0;    // 0: generator's value
   double muscle_bond = 0.0025;    // the muscle's inner nodes within this of a bone's surface are
                                   // bonded to it (m, 0.5-10 mm; ASSUMPTION 2.5 mm, thorax.cpp)
-  // the contact of the muscle with the bones where it is not bonded: "one_way" (the bones'
-  // nodes on the muscle's faces) or "two_way" (also the muscle's nodes on the bones' faces; on a
-  // fine ring one way lets the muscle's nodes through the coarse bones' faces: bench/README.md,
-  // "The soft-tissue mesh and the muscle's contact with the bones")
-  std::string muscle_contact = "one_way";
+  // the contact of the muscle with the bones where it is not bonded: "two_way" (the bones'
+  // nodes on the muscle's faces and the muscle's nodes on the bones' faces) or "one_way" (the
+  // bones' nodes only, the default before 2026-12-22: on a ring finer than the bones it lets the
+  // muscle's nodes through the bones' faces; bench/README.md, "The soft-tissue mesh and the
+  // muscle's contact with the bones")
+  std::string muscle_contact = "two_way";
   int muscle_layers = 0;          // bricks through the muscle ring (1-16); 0: the resolution's
                                   // (coarse 1, default 2, fine 3)
   int skin_layers = 1;            // bricks through the skin (1-4); on a fine ring one brick gives

@@ -465,8 +465,8 @@ TEST(ThoraxGenerator, LandmarksTiesAndContacts) {
     for (const auto& n : c.slave) EXPECT_TRUE(names.count(n)) << n;
   }
   EXPECT_EQ(particle_contacts, 1);
-  // the muscle against the bones: one way (the bones' nodes on its faces) unless muscle_contact
-  // asks for both
+  // the muscle against the bones: both ways unless muscle_contact asks for one (the bones'
+  // nodes on its faces only)
   auto muscle_on_bones = [](const ThoraxModel& tm) {
     for (const ThoraxContact& c : tm.contacts)
       if (c.master == std::vector<std::string>{"muscle"} &&
@@ -475,13 +475,13 @@ TEST(ThoraxGenerator, LandmarksTiesAndContacts) {
     return static_cast<const ThoraxContact*>(nullptr);
   };
   ASSERT_NE(muscle_on_bones(m), nullptr);
-  EXPECT_FALSE(muscle_on_bones(m)->two_way);
-  ThoraxParams both = p;
-  both.support = "free";
-  both.muscle_contact = "two_way";
-  const ThoraxModel m2 = generate_thorax(both);
-  ASSERT_NE(muscle_on_bones(m2), nullptr);
-  EXPECT_TRUE(muscle_on_bones(m2)->two_way);
+  EXPECT_TRUE(muscle_on_bones(m)->two_way);
+  ThoraxParams one = p;
+  one.support = "free";
+  one.muscle_contact = "one_way";
+  const ThoraxModel m1 = generate_thorax(one);
+  ASSERT_NE(muscle_on_bones(m1), nullptr);
+  EXPECT_FALSE(muscle_on_bones(m1)->two_way);
 }
 
 // No node of a part inside another part's closed surface, except the nodes the two share and
