@@ -106,57 +106,8 @@ Model& reset(int which) {
   return m;
 }
 
-void BM_MaterialUpdate(benchmark::State& state, int which, bool use_simd) {
-  Model& m = reset(which);
-  Executor& ex = executor(static_cast<int>(state.range(0)));
-  std::vector<HexChunkResult> res(m.hex_chunks.size());
-  HexChunkResult* r = res.data();
-  const std::function<void(std::size_t)> body = [&m, r, use_simd](std::size_t c) {
-    hex_force_chunk(m, m.hex_chunks[c], kDt, r[c], use_simd);
-  };
-  const int pass = ex.pass_id("hex.internal_force");
-  ex.run(pass, m.hex_chunks.size(), body);  // warm-up
-  for (const HexChunkResult& x : res)
-    if (x.bad >= 0) {
-      state.SkipWithError("inverted element in the benchmark state");
-      return;
-    }
-  const AllocProbe probe;
-  for (auto _ : state) {
-    ex.run(pass, m.hex_chunks.size(), body);
-    benchmark::DoNotOptimize(r);
-    benchmark::ClobberMemory();
-  }
-  probe.check(state);
-  set_element_counters(state, kThoraxElements);
-  state.counters["exec_threads"] = static_cast<double>(state.range(0));
-}
-
-void BM_MaterialCycle(benchmark::State& state, int which) {
-  Model& m = reset(which);
-  Executor& ex = executor(static_cast<int>(state.range(0)));
-  SolverOptions opt;
-  opt.t_end = 1e6;  // s: never reached
-  Solver solver(m, ex, opt);
-  try {
-    solver.step();
-    solver.step();
-    ex.reset_stats();
-    const AllocProbe probe;
-    for (auto _ : state) solver.step();
-    probe.check(state);
-  } catch (const std::exception& e) {
-    state.SkipWithError(e.what());
-    return;
-  }
-  set_element_counters(state, kThoraxElements);
-  state.counters["exec_threads"] = static_cast<double>(state.range(0));
-  const double it = static_cast<double>(state.iterations());
-  for (const PassStat& p : ex.stats())
-    if (p.calls > 0) state.counters["pass_us/" + p.name] = p.seconds * 1e6 / it;
-}
-
-// One side of a paired check: a callable that runs one pass (or cycle) of its model.
+// One pass (or cycle) of a benchmark's model as a callable: the update benchmark's, and each side
+// of a paired check.
 using PassFn = std::function<void()>;
 
 // The element pass of material `which` (SIMD or scalar) on its cached block, as a callable.
@@ -185,6 +136,47 @@ PassFn update_pass(benchmark::State& state, Executor& ex, int which, bool use_si
       return {};
     }
   return fn;
+}
+
+void BM_MaterialUpdate(benchmark::State& state, int which, bool use_simd) {
+  Executor& ex = executor(static_cast<int>(state.range(0)));
+  std::vector<HexChunkResult> res;
+  const PassFn pass = update_pass(state, ex, which, use_simd, res);
+  if (!pass) return;  // the error is set
+  const AllocProbe probe;
+  for (auto _ : state) pass();
+  probe.check(state);
+  set_element_counters(state, kThoraxElements);
+  state.counters["exec_threads"] = static_cast<double>(state.range(0));
+}
+
+// A solver of material which's block, two cycles in (the benchmarks' common start).
+std::unique_ptr<Solver> cycle_solver(Executor& ex, int which) {
+  SolverOptions opt;
+  opt.t_end = 1e6;  // s: never reached
+  auto solver = std::make_unique<Solver>(reset(which), ex, opt);
+  solver->step();
+  solver->step();
+  return solver;
+}
+
+void BM_MaterialCycle(benchmark::State& state, int which) {
+  Executor& ex = executor(static_cast<int>(state.range(0)));
+  try {
+    const std::unique_ptr<Solver> solver = cycle_solver(ex, which);
+    ex.reset_stats();
+    const AllocProbe probe;
+    for (auto _ : state) solver->step();
+    probe.check(state);
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  set_element_counters(state, kThoraxElements);
+  state.counters["exec_threads"] = static_cast<double>(state.range(0));
+  const double it = static_cast<double>(state.iterations());
+  for (const PassStat& p : ex.stats())
+    if (p.calls > 0) state.counters["pass_us/" + p.name] = p.seconds * 1e6 / it;
 }
 
 // Passes of each side timed per iteration, after one untimed pass of that side: the two
@@ -219,14 +211,8 @@ void BM_MaterialPair(benchmark::State& state, const PairSpec& spec) {
       // and SIMD paths then run on the same state, which is what the check compares
       den = update_pass(state, ex, spec.den, spec.den_simd, res_den);
     } else {
-      SolverOptions opt;
-      opt.t_end = 1e6;  // s: never reached
-      s_num = std::make_unique<Solver>(reset(spec.num), ex, opt);
-      s_den = std::make_unique<Solver>(reset(spec.den), ex, opt);
-      for (Solver* s : {s_num.get(), s_den.get()}) {
-        s->step();
-        s->step();
-      }
+      s_num = cycle_solver(ex, spec.num);
+      s_den = cycle_solver(ex, spec.den);
       num = [&s_num] { s_num->step(); };
       den = [&s_den] { s_den->step(); };
     }
