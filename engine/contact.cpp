@@ -675,6 +675,8 @@ struct Approach {
 bool approach_explains(const SurfaceContact& c, const Approach& ap, std::size_t seg,
                        const QuadProjection& pr, double pen) {
   if (ap.nodes == nullptr) return true;
+  // within the slack whatever the approach (the usual case: no velocities to interpolate)
+  if (pen - ap.pen_prev <= 0.1 * c.margin) return true;
   const NodeStore& n = *ap.nodes;
   const auto& q = c.segments[seg];
   Vec3<double> vm{0, 0, 0};
