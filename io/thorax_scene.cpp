@@ -324,12 +324,15 @@ void read_thorax(Tab& t, SceneSpec& spec, const std::string& library) {
   if (!(p.muscle_bond >= 0.0005 && p.muscle_bond <= 0.010))
     t.fail("muscle_bond", "must be 0.5 to 10 mm (the muscle's nodes within it of a bone are bonded)");
   p.muscle_layers = static_cast<int>(t.integer("muscle_layers", 0));
-  if (p.muscle_layers < 0 || p.muscle_layers > 16)
-    t.fail("muscle_layers", "must be 1 to 16 (or 0: the resolution's)");
+  if (p.muscle_layers < 0 || p.muscle_layers > kMaxMuscleLayers)
+    t.fail("muscle_layers", "must be 1 to " + std::to_string(kMaxMuscleLayers) +
+                                " (or 0: the resolution's)");
   p.skin_layers = static_cast<int>(t.integer("skin_layers", 1));
-  if (p.skin_layers < 1 || p.skin_layers > 4) t.fail("skin_layers", "must be 1 to 4");
+  if (p.skin_layers < 1 || p.skin_layers > kMaxSkinLayers)
+    t.fail("skin_layers", "must be 1 to " + std::to_string(kMaxSkinLayers));
   p.ring_refinement = static_cast<int>(t.integer("ring_refinement", 1));
-  if (p.ring_refinement < 1 || p.ring_refinement > 8) t.fail("ring_refinement", "must be 1 to 8");
+  if (p.ring_refinement < 1 || p.ring_refinement > kMaxRingRefinement)
+    t.fail("ring_refinement", "must be 1 to " + std::to_string(kMaxRingRefinement));
   p.ring_grading = t.number("ring_grading", 0.0);
   if (!(p.ring_grading >= 0.0 && p.ring_grading <= 0.8))
     t.fail("ring_grading", "must be in [0, 0.8] (0: uniform cells)");

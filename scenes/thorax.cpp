@@ -917,14 +917,16 @@ ThoraxModel generate_thorax(const ThoraxParams& params) {
                          params.sternum_length})
     if (!(v >= 0.0) || !std::isfinite(v))
       throw InputError("thorax: anatomical dimensions must not be negative");
-  if (params.muscle_layers < 0 || params.muscle_layers > 16)
-    throw InputError("thorax: muscle_layers must be 1 to 16 (or 0: the resolution's)");
+  if (params.muscle_layers < 0 || params.muscle_layers > kMaxMuscleLayers)
+    throw InputError("thorax: muscle_layers must be 1 to " + std::to_string(kMaxMuscleLayers) +
+                     " (or 0: the resolution's)");
   if (!(params.muscle_bond >= 0.0005 && params.muscle_bond <= 0.010))
     throw InputError("thorax: muscle_bond must be 0.5 to 10 mm");
-  if (params.skin_layers < 1 || params.skin_layers > 4)
-    throw InputError("thorax: skin_layers must be 1 to 4");
-  if (params.ring_refinement < 1 || params.ring_refinement > 8)
-    throw InputError("thorax: ring_refinement must be 1 to 8");
+  if (params.skin_layers < 1 || params.skin_layers > kMaxSkinLayers)
+    throw InputError("thorax: skin_layers must be 1 to " + std::to_string(kMaxSkinLayers));
+  if (params.ring_refinement < 1 || params.ring_refinement > kMaxRingRefinement)
+    throw InputError("thorax: ring_refinement must be 1 to " +
+                     std::to_string(kMaxRingRefinement));
   if (!(params.ring_grading >= 0.0 && params.ring_grading <= 0.8))
     throw InputError("thorax: ring_grading must be in [0, 0.8]");
   // the swept sections: surhubyx the resin solids, hubyx the trabecular cores

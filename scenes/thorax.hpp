@@ -58,6 +58,12 @@
 
 namespace blunt {
 
+// The upper limits of the ring's refinement keys (for convergence studies; the io reader and the
+// generator check them alike).
+inline constexpr int kMaxMuscleLayers = 16;
+inline constexpr int kMaxSkinLayers = 4;
+inline constexpr int kMaxRingRefinement = 8;
+
 struct ThoraxParams {
   std::string variant = "surhubyx";    // "surhubyx" (resin ribs) or "hubyx" (cortical shells
                                        // on trabecular cores, see above)

@@ -672,9 +672,9 @@ TEST(ThoraxGenerator, BadInputIsAnInputError) {
   };
   EXPECT_THROW(gen([](ThoraxParams& p) { p.resolution = "medium"; }), InputError);
   EXPECT_THROW(gen([](ThoraxParams& p) { p.ring_refinement = 0; }), InputError);
-  EXPECT_THROW(gen([](ThoraxParams& p) { p.ring_refinement = 9; }), InputError);
+  EXPECT_THROW(gen([](ThoraxParams& p) { p.ring_refinement = kMaxRingRefinement + 1; }), InputError);
   EXPECT_THROW(gen([](ThoraxParams& p) { p.muscle_contact = "glued"; }), InputError);
-  EXPECT_THROW(gen([](ThoraxParams& p) { p.muscle_layers = 17; }), InputError);
+  EXPECT_THROW(gen([](ThoraxParams& p) { p.muscle_layers = kMaxMuscleLayers + 1; }), InputError);
   EXPECT_THROW(gen([](ThoraxParams& p) { p.skin_layers = 0; }), InputError);
   EXPECT_THROW(gen([](ThoraxParams& p) { p.variant = "walt"; }), InputError);
   EXPECT_THROW(gen([](ThoraxParams& p) {
