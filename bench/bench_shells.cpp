@@ -4,19 +4,31 @@
 //   BM_ShellForce/<threads>   shell.internal_force on a 280 x 280 plate of 78 400 elastic steel
 //                             shells (1 mm thick, 5 Gauss points, stiffness hourglass 0.05),
 //                             dt = 1 ns; counter ns_per_shell_cycle (wall ns per shell per pass)
+//   BM_ShellForceJC/<threads> the same plate in the HUByx-like thorax's cortical bone (library
+//                             cortical_bone: Johnson-Cook with erosion, 5 plane-stress return
+//                             points), which its rib, sternum and spine shells are; the state
+//                             stays elastic (below yield), as it does in nearly all of those
+//                             shells during a Bir case
 //
 // The state is non-trivial: in-plane shear and a bending wave (translations and rotations), small
 // enough that nothing degenerates over many passes.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
+#include <exception>
 #include <functional>
 #include <memory>
 #include <numbers>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <variant>
 #include <vector>
 
 #include "bench/bench_common.hpp"
 #include "engine/passes.hpp"
+#include "io/materials.hpp"
 #include "scenes/shapes.hpp"
 
 namespace blunt::bench {
@@ -25,14 +37,25 @@ namespace {
 constexpr int kPlateDiv = 280;  // 78 400 shells
 constexpr double kCell = 5e-3;  // m
 
-Model& plate_model() {
-  static std::unique_ptr<Model> m;
+enum class PlateMaterial { kSteel, kCorticalBone };
+
+Model& plate_model(PlateMaterial which) {
+  static std::unique_ptr<Model> models[2];
+  std::unique_ptr<Model>& m = models[which == PlateMaterial::kSteel ? 0 : 1];
   if (!m) {
     ModelBuilder b;
     ShellControl ctl;
     ctl.thickness = 1e-3;
-    const int p =
-        b.add_shell_part("plate", "steel", ElasticParams::from_young(7850, 210e9, 0.3), ctl);
+    int p = 0;
+    if (which == PlateMaterial::kSteel) {
+      p = b.add_shell_part("plate", "steel", ElasticParams::from_young(7850, 210e9, 0.3), ctl);
+    } else {
+      const std::vector<MaterialSpec> lib = read_material_library(default_material_library());
+      const auto it = std::find_if(lib.begin(), lib.end(),
+                                   [](const MaterialSpec& s) { return s.name == "cortical_bone"; });
+      if (it == lib.end()) throw std::runtime_error("no library material cortical_bone");
+      p = b.add_shell_part("plate", it->name, it->params, ctl);
+    }
     const double l = kPlateDiv * kCell;
     add_plate(b, p, {0, 0, 0}, {l, 0, 0}, {0, l, 0}, kPlateDiv, kPlateDiv);
     m = std::make_unique<Model>(b.build());
@@ -60,13 +83,33 @@ void reset_plate(Model& m) {
   }
   for (ShellGroup& g : m.shells) {
     std::fill(g.state.begin(), g.state.end(), 0.0);
+    // the initial state of each material (the Johnson-Cook points start alive, at room
+    // temperature)
+    std::visit(
+        [&g](const auto& mat) {
+          if constexpr (kShellMaterial<std::decay_t<decltype(mat)>>) {
+            std::vector<double> s0(static_cast<std::size_t>(g.control.layout.count));
+            shell_initial_state(mat, g.control.layout, s0.data());
+            for (std::size_t e = 0; e < g.num_elem; ++e)
+              for (int i = 0; i < g.control.layout.count; ++i)
+                g.at(i, e) = s0[static_cast<std::size_t>(i)];
+          }
+        },
+        g.material);
     std::fill(g.e_int.begin(), g.e_int.end(), 0.0);
     std::fill(g.e_hg.begin(), g.e_hg.end(), 0.0);
   }
 }
 
-void BM_ShellForce(benchmark::State& state) {
-  Model& m = plate_model();
+void BM_ShellForce(benchmark::State& state, PlateMaterial which) {
+  Model* mp = nullptr;
+  try {
+    mp = &plate_model(which);
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  Model& m = *mp;
   Executor& ex = executor(static_cast<int>(state.range(0)));
   reset_plate(m);
   std::vector<ShellChunkResult> res(m.shell_chunks.size());
@@ -91,6 +134,17 @@ void BM_ShellForce(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_ShellForce)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ShellForce, , PlateMaterial::kSteel)
+    ->Name("BM_ShellForce")
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ShellForce, , PlateMaterial::kCorticalBone)
+    ->Name("BM_ShellForceJC")
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace blunt::bench

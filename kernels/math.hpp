@@ -29,6 +29,8 @@ BLUNT_HD inline double cos(double x) noexcept { return ::cos(x); }
 // true when every lane holds (for T = xsimd::batch<double> ADL finds xsimd::all); a kernel may
 // end an iteration early only on this batch-wide test, never branch per lane
 BLUNT_HD inline bool all(bool b) noexcept { return b; }
+// true when some lane holds (xsimd::any for batches, likewise)
+BLUNT_HD inline bool any(bool b) noexcept { return b; }
 // a * b + c, fused where the target has FMA (as xsimd's batch fma is), unfused otherwise, so that
 // scalar and SIMD lanes round identically on every target.
 BLUNT_HD inline double fma(double a, double b, double c) noexcept {

@@ -271,7 +271,12 @@ BLUNT_HD inline void jc_plane_stress_return(const JohnsonCookParams& p, const Sh
   const T slope0 = (T(c1) * w1 + T(c2) * w2) / qs + T(2.0 / 3.0) * dh0 * scale * q;
   T d = select(eps_p > T(1e-12), (q - sig0) / slope0, hi);
   d = min(max(d, lo), hi);
-  for (int it = 0; it < 30; ++it) {
+  // a batch-wide test: where no lane yields the return is not run (every lane's d is 0 below
+  // anyway, so the bits are the same). Why: the cortical shells of the HUByx-like thorax are
+  // elastic nearly everywhere, and the loop's one iteration there costs an exp, a log, a square
+  // root and three divisions per point (BM_ShellForceJC)
+  const bool some_yield = any(yielding);
+  for (int it = 0; some_yield && it < 30; ++it) {
     const T u1 = T(1) / (T(1) + T(c1) * d), u2 = T(1) / (T(1) + T(c2) * d);
     const T se = max(sqrt(w1 * u1 * u1 + w2 * u2 * u2), T(1e-30));
     const T dse = -(T(c1) * w1 * u1 * u1 * u1 + T(c2) * w2 * u2 * u2 * u2) / se;
