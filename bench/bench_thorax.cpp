@@ -6,7 +6,9 @@
 //                              set-up at the default resolution: elements, SPH, contacts, ties,
 //                              rigid body. variant: surhubyx (about 37 000 hexahedra and 26 000
 //                              SPH particles) or hubyx (about 36 400 hexahedra, 16 000 shells and
-//                              111 500 particles)
+//                              111 500 particles); the mediastinum's forces every 8 cycles, as
+//                              in the Bir scenes (SphOptions::subcycles; since 2026-12-22, so
+//                              earlier results evaluated them every cycle)
 //
 // Counters: ns_per_cycle (wall), pass_us/<pass> (wall microseconds per cycle, for every pass the
 // executor timed), elements, particles, ns_per_elem_cycle (the cycle over the element count) and
@@ -45,6 +47,8 @@ mass = "140 g"
 speed = "20 m/s"
 diameter = "37 mm"
 length = "100 mm"
+[sph]
+subcycles = 8
 [run]
 end_time = "6 ms"
 )",

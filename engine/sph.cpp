@@ -457,6 +457,8 @@ void SphSystem::initialize(Executor& ex) {
   dt_particle_ = -1;
   kinetic_n_ = w_acc_ = w_n_ = 0.0;
   cycles_run_ = 0;
+  sub_time_ = 0.0;
+  sub_count_ = 0;
   try {
     if (opt_.sort_on_rebuild)
       permute_and_build(ex);
@@ -569,6 +571,9 @@ SphState SphSystem::save_state() const {
   s.kinetic_n = kinetic_n_;
   s.w_acc = w_acc_;
   s.w_n = w_n_;
+  s.held = held_;
+  s.sub_time = sub_time_;
+  s.sub_count = sub_count_;
   return s;
 }
 
@@ -632,6 +637,13 @@ void SphSystem::restore_state(Executor& ex, const SphState& s) {
   kinetic_n_ = s.kinetic_n;
   w_acc_ = s.w_acc;
   w_n_ = s.w_n;
+  for (const auto& a : s.held)
+    if (a.size() != 0 && a.size() != n)
+      bad("held forces for " + std::to_string(a.size()) + " particles, not " + std::to_string(n));
+  if (!(s.sub_time >= 0.0) || s.sub_count < 0) bad("negative subcycling interval");
+  held_ = s.held;
+  sub_time_ = s.sub_time;
+  sub_count_ = s.sub_count;
 }
 
 // Particle i's groups of kW list entries are ceil(len_i / kW); their mask bytes start at
@@ -1332,6 +1344,29 @@ void SphSystem::compute_forces(Executor& ex, double dt_prev, std::int64_t cycle,
   if (!initialized_) throw std::logic_error("SphSystem::compute_forces before initialize()");
   cycle_ = cycle;
   time_ = time;
+  // subcycling: between evaluations the particles keep the last internal forces (why and the
+  // rule: SphOptions::subcycles)
+  if (opt_.subcycles > 1) {
+    sub_time_ += dt_prev;
+    // (held_ is empty after a restart from a run that evaluated every cycle: evaluate now)
+    if (cycles_run_ > 0 && held_[0].size() == ps_.size() && sub_count_ + 1 < opt_.subcycles &&
+        sub_time_ + dt_prev <= dt_stable_) {
+      ++sub_count_;
+      ex.run(ex.pass_id("sph.hold"), num_chunks(), [this](std::size_t c) {
+        ParticleStore& p = ps_;
+        const std::size_t b = c * opt_.chunk, e = std::min(b + opt_.chunk, p.size());
+        for (std::size_t i = b; i < e; ++i) {
+          p.fx[i] = held_[0][i];
+          p.fy[i] = held_[1][i];
+          p.fz[i] = held_[2][i];
+        }
+      });
+      return;
+    }
+    dt_prev = sub_time_;  // the evaluation integrates over the time since the last one
+    sub_time_ = 0.0;
+    sub_count_ = 0;
+  }
   update_neighbours(ex);
   const std::size_t nc = num_chunks();
   // the kinematic records x_n, v_{n-1/2}, m, h (each chunk its own particles)
@@ -1417,6 +1452,18 @@ void SphSystem::compute_forces(Executor& ex, double dt_prev, std::int64_t cycle,
     }
   }
   ++cycles_run_;
+  if (opt_.subcycles > 1) {
+    for (auto& a : held_) a.resize(ps_.size());
+    ex.run(ex.pass_id("sph.hold"), nc, [this](std::size_t c) {
+      const ParticleStore& p = ps_;
+      const std::size_t b = c * opt_.chunk, e = std::min(b + opt_.chunk, p.size());
+      for (std::size_t i = b; i < e; ++i) {
+        held_[0][i] = p.fx[i];
+        held_[1][i] = p.fy[i];
+        held_[2][i] = p.fz[i];
+      }
+    });
+  }
 }
 
 void SphSystem::integrate(Executor& ex, double dt_prev, double dt_next) {

@@ -151,6 +151,17 @@ struct SphOptions {
   // mode of the continuity density (a static staircase of gaps seen in the uniaxial-strain
   // test). Fixed particles with no free neighbour evolve on their own.
   bool boundary_extrapolation = true;
+  // Subcycling: the particles' internal forces (neighbour lists, rate and force passes) are
+  // evaluated every this many solver cycles and held in between; the particles move every cycle,
+  // under the held forces and that cycle's contact forces. An evaluation integrates density,
+  // stress and energy over the time since the last one. The interval is cut short where it would
+  // pass the particles' stable step (the last evaluation's, with cfl). Why: the mediastinum's
+  // stable step (180 us in the thorax at rest, `blunt check`) is some 200 times the ribs' (0.87
+  // us), which the solver's step follows, and the two SPH passes were 59 % of a Bir case's
+  // cycle. Held forces stay pairwise opposite, so momentum is still conserved to round-off.
+  // 1: every cycle. (Multi-time-step integration of a slow subdomain: Belytschko & Mullen 1978;
+  // Neal & Belytschko 1989; here with the slow forces held between updates.)
+  int subcycles = 1;
   std::size_t chunk = 256;  // particles per task
 };
 
@@ -183,6 +194,11 @@ struct SphState {
   std::int64_t cycle = 0, cycles_run = 0, permutations = 0, dt_particle = -1;
   double time = 0.0, dt_stable = 0.0;           // s
   double kinetic_n = 0.0, w_acc = 0.0, w_n = 0.0;  // J
+  // subcycling: the held internal forces (N; empty when every cycle evaluates), the time since
+  // the last evaluation (s) and the cycles since it
+  std::array<AlignedVector<double>, 3> held;
+  double sub_time = 0.0;
+  std::int64_t sub_count = 0;
 };
 
 class SphSystem {
@@ -354,6 +370,11 @@ class SphSystem {
   std::vector<ChunkResult> chunk_;
   // arguments of the running pass (the task bodies capture only `this`)
   double cur_dt_ = 0.0, cur_dt_next_ = 0.0;
+  // subcycling (SphOptions::subcycles): the internal forces of the last evaluation, N; the time
+  // since it, s, and the cycles since it
+  std::array<AlignedVector<double>, 3> held_;
+  double sub_time_ = 0.0;
+  std::int64_t sub_count_ = 0;
   bool cur_shepard_ = false;
 
   double dt_stable_ = 0.0;

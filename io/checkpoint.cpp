@@ -156,6 +156,12 @@ void write_sph_state(const Group& g, const SphState& s) {
   g.set_attr("kinetic_n", s.kinetic_n);
   g.set_attr("w_acc", s.w_acc);
   g.set_attr("w_n", s.w_n);
+  // subcycling (SphOptions::subcycles): empty datasets when every cycle evaluates
+  put(g, "held_fx", s.held[0]);
+  put(g, "held_fy", s.held[1]);
+  put(g, "held_fz", s.held[2]);
+  g.set_attr("subcycle_time", s.sub_time);
+  g.set_attr("subcycle_count", s.sub_count);
 }
 
 std::string joined_columns(const HistoryRecorder& h) {
@@ -276,6 +282,14 @@ SphState read_sph_state(const Reader& r, const Group& g) {
   s.kinetic_n = g.attr_double("kinetic_n");
   s.w_acc = g.attr_double("w_acc");
   s.w_n = g.attr_double("w_n");
+  // (absent from checkpoints written before subcycling: the run evaluates at its next cycle)
+  if (g.exists("held_fx")) {
+    r.get_any(g, "held_fx", s.held[0]);
+    r.get_any(g, "held_fy", s.held[1]);
+    r.get_any(g, "held_fz", s.held[2]);
+    s.sub_time = g.attr_double("subcycle_time");
+    s.sub_count = g.attr_int("subcycle_count");
+  }
   return s;
 }
 

@@ -587,6 +587,11 @@ SceneSpec read_table(const toml::table& root, const std::string& file, const std
     if (spec.sph.shepard_interval < 0) sp.fail("shepard_interval", "must not be negative");
     spec.sph.cfl = sp.number("cfl", 0.3);
     if (!(spec.sph.cfl > 0.0 && spec.sph.cfl <= 1.0)) sp.fail("cfl", "must be in (0, 1]");
+    spec.sph.subcycles = sp.integer("subcycles", 1);
+    if (spec.sph.subcycles < 1 || spec.sph.subcycles > 1000)
+      sp.fail("subcycles",
+              "must be an integer from 1 to 1000 (solver cycles per evaluation of the "
+              "particles' forces)");
     sp.finish();
   }
   {

@@ -417,6 +417,7 @@ BuiltScene build_scene_moved(const SceneSpec& spec, const NodeMoves& moves) {
     o.gradient_correction = spec.sph.gradient_correction;
     o.shepard_interval = static_cast<int>(spec.sph.shepard_interval);
     o.cfl = spec.sph.cfl;
+    o.subcycles = static_cast<int>(spec.sph.subcycles);
   }
   // the particles of the given sets, and half their lattice spacing (their radius in contact)
   auto particles_of = [&](const std::vector<int>& sets, double& radius) {

@@ -195,6 +195,7 @@ struct SphSpec {
   bool gradient_correction = true;
   std::int64_t shepard_interval = 0;
   double cfl = 0.3;
+  std::int64_t subcycles = 1;  // SphOptions::subcycles
 };
 
 struct TieSpec {

@@ -511,6 +511,32 @@ TEST_F(CheckpointTest, SphWithArtificialStressAndContactRestartsBitwise) {
   }
 }
 
+// The same with the particles' forces held between evaluations (SphOptions::subcycles = 3) and
+// the plate in resin (its step is some 30 times below the particles', so every interval is 3
+// cycles): the checkpoint falls inside an interval (after cycle 199), so the held forces and
+// the time since the last evaluation come back with it.
+TEST_F(CheckpointTest, SubcycledSphRestartsBitwiseInsideAnInterval) {
+  const std::string text =
+      with(kSphScene, "library = \"sebs_muscle\"", "library = \"resin_bone\"") +
+      "\n[sph]\nsubcycles = 3\n";
+  {
+    Sim probe(text, 1);
+    probe.steps(200);
+    ASSERT_NE(probe.solver->sph(), nullptr);
+    EXPECT_GT(probe.solver->sph()->save_state().sub_count, 0) << "cycle 199 ends an interval";
+  }
+  for (auto [t1, t2] : {std::pair{1, 2}, std::pair{2, 1}}) {
+    SCOPED_TRACE("threads " + std::to_string(t1) + " then " + std::to_string(t2));
+    Window w;
+    auto ref = restart_matches(text, 200, 100, t1, t2, w);
+    ASSERT_NE(ref->solver->sph(), nullptr);
+    const SphState st = ref->solver->sph()->save_state();
+    EXPECT_EQ(st.cycles_run, 100) << "the forces were not held over 3 cycles each";
+    EXPECT_EQ(st.held[0].size(), ref->model().particles.size());
+    EXPECT_GT(w.max_active, 5);
+  }
+}
+
 // (e) shells: a cortical-bone shell skin glued on a trabecular core (shared nodes), and a
 // cortical plate clamped at one edge with its rotations, eroding (Johnson-Cook shells)
 const std::string kShellScene = R"([scene]

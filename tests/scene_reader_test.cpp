@@ -451,6 +451,15 @@ TEST(SceneReaderErrors, PoissonHalf) {
                "(-1, 0.5)");
 }
 
+TEST(SceneReaderErrors, SphSubcyclesOutOfRange) {
+  for (const char* v : {"0", "-2", "1001"}) {
+    const std::string text = kScene + std::string("\n[sph]\nsubcycles = ") + v + "\n";
+    expect_error(error_of(text), line_of(text, "subcycles"), "sph.subcycles", "1 to 1000");
+  }
+  const std::string text = kScene + std::string("\n[sph]\nsubcycles = 2.5\n");
+  expect_error(error_of(text), line_of(text, "subcycles"), "sph.subcycles", "integer");
+}
+
 TEST(SceneReaderErrors, NonPositiveEndTime) {
   const std::string text = with(kScene, "end_time = \"5 us\"", "end_time = \"-5 us\"");
   expect_error(error_of(text), line_of(text, "end_time"), "run.end_time", "positive");

@@ -3,7 +3,12 @@
 // energy balance and the histories; bad particle input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <map>
+#include <sstream>
 #include <string>
 
 #include "engine/error.hpp"
@@ -63,6 +68,73 @@ TEST(SphCoupling, ParticleBlockStrikesAHexPlate) {
   EXPECT_LT(std::abs(e.error), 0.015 * e0);
   EXPECT_TRUE(same_bits(a.model.particles.z, b.model.particles.z));
   EXPECT_TRUE(same_bits(a.model.nodes.z, b.model.nodes.z));
+}
+
+// The same strike with the particles' forces evaluated every 4 solver cycles at most
+// (SphOptions::subcycles): the particles' internal forces are held in between, which they may
+// be (the plate's hexahedra set a step below the particles' own), and the particles still move
+// every cycle under them and the contact. Held forces are still pairwise opposite, so momentum
+// stays conserved to round-off; no particle gets through; the energy balance holds as tightly;
+// 1 and 2 threads agree bitwise; and the motion is that of the run evaluating every cycle, to a
+// small fraction of the particle spacing.
+TEST(SphCoupling, SubcycledParticlesStrikeTheHexPlateAsWhenEvaluatedEveryCycle) {
+  // the plate in resin, whose step is about 1/30 of the particles' (as the ribs' is in the
+  // thorax), so that every interval can be the 4 cycles asked for
+  std::ifstream in(scene_path("sph_block_plate.toml"));
+  std::stringstream text;
+  text << in.rdbuf();
+  SceneSpec spec = read_scene_string(
+      with(text.str(), "library = \"sebs_muscle\"", "library = \"resin_bone\""), "plate.toml");
+  BuiltScene ref = build_scene(spec);
+  spec.sph.subcycles = 4;
+  BuiltScene a = build_scene(spec), b = build_scene(spec);
+  ASSERT_EQ(a.model.sph_options.subcycles, 4);
+  const double p0 = momentum_z(a.model), e0 = 0.5 * 512 * 8e-6 * 4.0;
+  Executor ex1(1), ex2(2);
+  Solver sr(ref.model, ex1, ref.options), s1(a.model, ex1, a.options), s2(b.model, ex2, b.options);
+  double pen = 0.0;
+  std::int64_t cycles = 0;
+  while (!sr.finished()) sr.step();
+  for (;;) {
+    s1.step();
+    s2.step();
+    ++cycles;
+    pen = std::max(pen, s1.contact_max_penetration());
+    if (s1.finished()) break;
+  }
+  ASSERT_TRUE(s2.finished());
+  ASSERT_NE(s1.sph(), nullptr);
+  // the forces were held: one evaluation in 4 cycles
+  const std::int64_t evals = s1.sph()->save_state().cycles_run;
+  EXPECT_EQ(evals, (cycles + 3) / 4);
+  EXPECT_GT(pen, 0.0);
+  EXPECT_LT(pen, 1e-3);
+  EXPECT_NEAR(momentum_z(a.model) / p0, 1.0, 1e-10);
+  const EnergyBalance e = s1.energy();
+  EXPECT_GT(e.sph_internal, 0.0);
+  EXPECT_LT(std::abs(e.error), 0.015 * e0);
+  EXPECT_TRUE(same_bits(a.model.particles.z, b.model.particles.z));
+  EXPECT_TRUE(same_bits(a.model.nodes.z, b.model.nodes.z));
+  // the same motion: the plate's momentum and every particle (by id: the store is sorted by
+  // cell in both) within 2 % and 2 % of the 2 mm spacing
+  double plate_ref = 0.0, plate = 0.0;
+  for (std::size_t i = 0; i < a.model.num_nodes(); ++i) {
+    plate_ref += ref.model.nodes.mass[i] * ref.model.nodes.vz[i];
+    plate += a.model.nodes.mass[i] * a.model.nodes.vz[i];
+  }
+  EXPECT_NEAR(plate / plate_ref, 1.0, 0.02);
+  std::map<std::int64_t, std::size_t> at;
+  for (std::size_t i = 0; i < ref.model.particles.size(); ++i)
+    at[ref.model.particles.ext_id[i]] = i;
+  double dmax = 0.0;
+  for (std::size_t i = 0; i < a.model.particles.size(); ++i) {
+    const std::size_t j = at.at(a.model.particles.ext_id[i]);
+    const double dx = a.model.particles.x[i] - ref.model.particles.x[j];
+    const double dy = a.model.particles.y[i] - ref.model.particles.y[j];
+    const double dz = a.model.particles.z[i] - ref.model.particles.z[j];
+    dmax = std::max(dmax, std::sqrt(dx * dx + dy * dy + dz * dz));
+  }
+  EXPECT_LT(dmax, 0.02 * 2e-3);
 }
 
 const char* const kConfined = R"(

@@ -597,6 +597,10 @@ int cmd_check(const std::string& path, const std::vector<std::string>& sets) {
         dt_part = sm.name + " (particles)";
       }
     }
+    if (!m.sph_materials.empty() && m.sph_options.subcycles > 1)
+      fmt::print("SPH: the particles' internal forces every {} cycles at most, held in between "
+                 "(sph.subcycles)\n",
+                 m.sph_options.subcycles);
     double mass_particles = 0.0;
     for (std::size_t i = 0; i < m.particles.size(); ++i) mass_particles += m.particles.mass[i];
     fmt::print("total: {} hexahedra, {} shells, {} particles, mass {:.6g} kg ({:.6g} kg in "
