@@ -459,6 +459,8 @@ void SphSystem::initialize(Executor& ex) {
   cycles_run_ = 0;
   sub_time_ = 0.0;
   sub_count_ = 0;
+  sub_interval_ = 0.0;
+  sub_slope_ = false;
   try {
     if (opt_.sort_on_rebuild)
       permute_and_build(ex);
@@ -574,6 +576,8 @@ SphState SphSystem::save_state() const {
   s.held = held_;
   s.sub_time = sub_time_;
   s.sub_count = sub_count_;
+  if (sub_slope_) s.prev_held = prev_held_;
+  s.sub_interval = sub_interval_;
   return s;
 }
 
@@ -641,9 +645,17 @@ void SphSystem::restore_state(Executor& ex, const SphState& s) {
     if (a.size() != 0 && a.size() != n)
       bad("held forces for " + std::to_string(a.size()) + " particles, not " + std::to_string(n));
   if (!(s.sub_time >= 0.0) || s.sub_count < 0) bad("negative subcycling interval");
+  for (const auto& a : s.prev_held)
+    if (a.size() != 0 && a.size() != n)
+      bad("previous held forces for " + std::to_string(a.size()) + " particles, not " +
+          std::to_string(n));
+  if (!(s.sub_interval >= 0.0)) bad("negative subcycling interval");
   held_ = s.held;
   sub_time_ = s.sub_time;
   sub_count_ = s.sub_count;
+  prev_held_ = s.prev_held;
+  sub_interval_ = s.sub_interval;
+  sub_slope_ = prev_held_[0].size() == n && held_[0].size() == n && sub_interval_ > 0.0;
 }
 
 // Particle i's groups of kW list entries are ceil(len_i / kW); their mask bytes start at
@@ -1352,18 +1364,31 @@ void SphSystem::compute_forces(Executor& ex, double dt_prev, std::int64_t cycle,
     if (cycles_run_ > 0 && held_[0].size() == ps_.size() && sub_count_ + 1 < opt_.subcycles &&
         sub_time_ + dt_prev <= dt_stable_) {
       ++sub_count_;
-      ex.run(ex.pass_id("sph.hold"), num_chunks(), [this](std::size_t c) {
+      // linear in time through the last two evaluations (F_k + (t - t_k) / (t_k - t_(k-1))
+      // (F_k - F_(k-1))), where both are of the same store order; else held
+      const double slope = sub_slope_ ? sub_time_ / sub_interval_ : 0.0;
+      ex.run(ex.pass_id("sph.hold"), num_chunks(), [this, slope](std::size_t c) {
         ParticleStore& p = ps_;
         const std::size_t b = c * opt_.chunk, e = std::min(b + opt_.chunk, p.size());
+        if (slope == 0.0) {
+          for (std::size_t i = b; i < e; ++i) {
+            p.fx[i] = held_[0][i];
+            p.fy[i] = held_[1][i];
+            p.fz[i] = held_[2][i];
+          }
+          return;
+        }
         for (std::size_t i = b; i < e; ++i) {
-          p.fx[i] = held_[0][i];
-          p.fy[i] = held_[1][i];
-          p.fz[i] = held_[2][i];
+          p.fx[i] = held_[0][i] + slope * (held_[0][i] - prev_held_[0][i]);
+          p.fy[i] = held_[1][i] + slope * (held_[1][i] - prev_held_[1][i]);
+          p.fz[i] = held_[2][i] + slope * (held_[2][i] - prev_held_[2][i]);
         }
       });
       return;
     }
     dt_prev = sub_time_;  // the evaluation integrates over the time since the last one
+    sub_interval_ = sub_time_;
+    sub_perm_ = permutations_;
     sub_time_ = 0.0;
     sub_count_ = 0;
   }
@@ -1453,6 +1478,11 @@ void SphSystem::compute_forces(Executor& ex, double dt_prev, std::int64_t cycle,
   }
   ++cycles_run_;
   if (opt_.subcycles > 1) {
+    // the previous evaluation's forces, for the extrapolation, where the store kept its order
+    // (a cell sort at this evaluation's rebuild permutes it: then held until the next one)
+    sub_slope_ = held_[0].size() == ps_.size() && permutations_ == sub_perm_ &&
+                 sub_interval_ > 0.0;
+    if (sub_slope_) prev_held_.swap(held_);
     for (auto& a : held_) a.resize(ps_.size());
     ex.run(ex.pass_id("sph.hold"), nc, [this](std::size_t c) {
       const ParticleStore& p = ps_;

@@ -136,7 +136,8 @@ struct SphOptions {
   // 3 x 3 inverse per particle.
   bool gradient_correction = true;
   // Shepard (order-0) density re-normalisation rho_i = sum m_j W_ij / sum (m_j / rho_j) W_ij
-  // every this many cycles (0: never). It changes p without work: the energy balance shows it.
+  // every this many cycles (0: never; with subcycles > 1, every this many evaluations). It
+  // changes p without work: the energy balance shows it.
   int shepard_interval = 0;
   double cfl = 0.3;         // Courant factor of the particle time step (Monaghan 1992: 0.3)
   double force_dt = 0.25;   // factor of the force criterion sqrt(h / |a|); 0: off
@@ -152,15 +153,19 @@ struct SphOptions {
   // test). Fixed particles with no free neighbour evolve on their own.
   bool boundary_extrapolation = true;
   // Subcycling: the particles' internal forces (neighbour lists, rate and force passes) are
-  // evaluated every this many solver cycles and held in between; the particles move every cycle,
-  // under the held forces and that cycle's contact forces. An evaluation integrates density,
-  // stress and energy over the time since the last one. The interval is cut short where it would
-  // pass the particles' stable step (the last evaluation's, with cfl). Why: the mediastinum's
-  // stable step (180 us in the thorax at rest, `blunt check`) is some 200 times the ribs' (0.87
-  // us), which the solver's step follows, and the two SPH passes were 59 % of a Bir case's
-  // cycle. Held forces stay pairwise opposite, so momentum is still conserved to round-off.
-  // 1: every cycle. (Multi-time-step integration of a slow subdomain: Belytschko & Mullen 1978;
-  // Neal & Belytschko 1989; here with the slow forces held between updates.)
+  // evaluated every this many solver cycles; in between they are extrapolated linearly in time
+  // through the last two evaluations (held at the last one where the store was re-sorted in
+  // between, or after the first). The particles move every cycle, under those forces and that
+  // cycle's contact forces. An evaluation integrates density, stress and energy over the time
+  // since the last one. The interval is cut short where it would pass the particles' stable
+  // step (the last evaluation's, with cfl). The forces stay pairwise opposite, so momentum is
+  // still conserved to round-off. 1: every cycle. Why: the mediastinum's stable step (180 us in
+  // the thorax at rest, `blunt check`) is some 200 times the ribs' (0.87 us), which the solver's
+  // step follows, and the SPH passes were more than half of a Bir case's cycle. Why linear: with
+  // the forces held, the energy error of case B grew with the interval (+0.24 % every cycle,
+  // +0.59 % held over 8 cycles); extrapolated over 8 it is +0.03 % (bench/README.md, "SPH
+  // subcycling"). (Multi-time-step integration of a slow subdomain: Belytschko & Mullen 1978;
+  // Neal & Belytschko 1989.)
   int subcycles = 1;
   std::size_t chunk = 256;  // particles per task
 };
@@ -199,6 +204,10 @@ struct SphState {
   std::array<AlignedVector<double>, 3> held;
   double sub_time = 0.0;
   std::int64_t sub_count = 0;
+  // the evaluation before (empty where the forces are held, not extrapolated) and the time
+  // between the two, s
+  std::array<AlignedVector<double>, 3> prev_held;
+  double sub_interval = 0.0;
 };
 
 class SphSystem {
@@ -375,6 +384,13 @@ class SphSystem {
   std::array<AlignedVector<double>, 3> held_;
   double sub_time_ = 0.0;
   std::int64_t sub_count_ = 0;
+  // the evaluation before it (N), the time between the two (s), whether the forces between
+  // evaluations extrapolate through both (else they are held), and the permutation count at the
+  // evaluation's start
+  std::array<AlignedVector<double>, 3> prev_held_;
+  double sub_interval_ = 0.0;
+  bool sub_slope_ = false;
+  std::int64_t sub_perm_ = 0;
   bool cur_shepard_ = false;
 
   double dt_stable_ = 0.0;

@@ -162,6 +162,10 @@ void write_sph_state(const Group& g, const SphState& s) {
   put(g, "held_fz", s.held[2]);
   g.set_attr("subcycle_time", s.sub_time);
   g.set_attr("subcycle_count", s.sub_count);
+  put(g, "prev_held_fx", s.prev_held[0]);
+  put(g, "prev_held_fy", s.prev_held[1]);
+  put(g, "prev_held_fz", s.prev_held[2]);
+  g.set_attr("subcycle_interval", s.sub_interval);
 }
 
 std::string joined_columns(const HistoryRecorder& h) {
@@ -289,6 +293,10 @@ SphState read_sph_state(const Reader& r, const Group& g) {
     r.get_any(g, "held_fz", s.held[2]);
     s.sub_time = g.attr_double("subcycle_time");
     s.sub_count = g.attr_int("subcycle_count");
+    r.get_any(g, "prev_held_fx", s.prev_held[0]);
+    r.get_any(g, "prev_held_fy", s.prev_held[1]);
+    r.get_any(g, "prev_held_fz", s.prev_held[2]);
+    s.sub_interval = g.attr_double("subcycle_interval");
   }
   return s;
 }

@@ -443,7 +443,9 @@ def thorax_lines(data):
            "`BM_ThoraxCycle`: `Solver::step()` of the default procedural thorax with the case-A "
            "impactor (elements, SPH, contacts, ties), variants surhubyx (all bricks) and hubyx "
            "(cortical shells on trabecular cores, shell spine, 109 000 particles; scenes/thorax.hpp); "
-           "elements are hexahedra and shells; passes in microseconds per cycle.", "",
+           "elements are hexahedra and shells; passes in microseconds per cycle. Since 2026-12-22 "
+           "the mediastinum's forces are evaluated every 8 cycles, as in the Bir scenes "
+           "(`[sph] subcycles`), so the SPH passes are that average.", "",
            "| variant | threads | elements | particles | ms / cycle | ns / element-cycle | "
            "ns / (element + particle)-cycle | " + " | ".join(passes) + " |",
            "|---|---:|---:|---:|---:|---:|---:|" + "---:|" * len(passes)]

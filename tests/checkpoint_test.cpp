@@ -511,10 +511,10 @@ TEST_F(CheckpointTest, SphWithArtificialStressAndContactRestartsBitwise) {
   }
 }
 
-// The same with the particles' forces held between evaluations (SphOptions::subcycles = 3) and
-// the plate in resin (its step is some 30 times below the particles', so every interval is 3
-// cycles): the checkpoint falls inside an interval (after cycle 199), so the held forces and
-// the time since the last evaluation come back with it.
+// The same with the particles' forces extrapolated between evaluations (SphOptions::subcycles =
+// 3) and the plate in resin (its step is some 30 times below the particles', so every interval
+// is 3 cycles): the checkpoint falls inside an interval (after cycle 199), so the last two
+// evaluations' forces and the times since them come back with it.
 TEST_F(CheckpointTest, SubcycledSphRestartsBitwiseInsideAnInterval) {
   const std::string text =
       with(kSphScene, "library = \"sebs_muscle\"", "library = \"resin_bone\"") +
@@ -533,6 +533,8 @@ TEST_F(CheckpointTest, SubcycledSphRestartsBitwiseInsideAnInterval) {
     const SphState st = ref->solver->sph()->save_state();
     EXPECT_EQ(st.cycles_run, 100) << "the forces were not held over 3 cycles each";
     EXPECT_EQ(st.held[0].size(), ref->model().particles.size());
+    // and extrapolated through the last two evaluations, not merely held
+    EXPECT_EQ(st.prev_held[0].size(), ref->model().particles.size());
     EXPECT_GT(w.max_active, 5);
   }
 }

@@ -71,12 +71,12 @@ TEST(SphCoupling, ParticleBlockStrikesAHexPlate) {
 }
 
 // The same strike with the particles' forces evaluated every 4 solver cycles at most
-// (SphOptions::subcycles): the particles' internal forces are held in between, which they may
-// be (the plate's hexahedra set a step below the particles' own), and the particles still move
-// every cycle under them and the contact. Held forces are still pairwise opposite, so momentum
-// stays conserved to round-off; no particle gets through; the energy balance holds as tightly;
-// 1 and 2 threads agree bitwise; and the motion is that of the run evaluating every cycle, to a
-// small fraction of the particle spacing.
+// (SphOptions::subcycles), extrapolated in between, which they may be (the plate's hexahedra set
+// a step below the particles' own); the particles still move every cycle under them and the
+// contact. The forces are still pairwise opposite, so momentum stays conserved to round-off; no
+// particle gets through; the energy balance holds as tightly; 1 and 2 threads agree bitwise; and
+// the motion is that of the run evaluating every cycle, to a small fraction of the particle
+// spacing.
 TEST(SphCoupling, SubcycledParticlesStrikeTheHexPlateAsWhenEvaluatedEveryCycle) {
   // the plate in resin, whose step is about 1/30 of the particles' (as the ribs' is in the
   // thorax), so that every interval can be the 4 cycles asked for
