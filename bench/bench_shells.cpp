@@ -23,6 +23,7 @@
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -134,17 +135,16 @@ void BM_ShellForce(benchmark::State& state, PlateMaterial which) {
 
 }  // namespace
 
-BENCHMARK_CAPTURE(BM_ShellForce, , PlateMaterial::kSteel)
-    ->Name("BM_ShellForce")
-    ->Arg(1)
-    ->Arg(2)
-    ->UseRealTime()
-    ->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_ShellForce, , PlateMaterial::kCorticalBone)
-    ->Name("BM_ShellForceJC")
-    ->Arg(1)
-    ->Arg(2)
-    ->UseRealTime()
-    ->Unit(benchmark::kMicrosecond);
+// BM_ShellForce (elastic steel) and BM_ShellForceJC (cortical bone), 1 and 2 threads
+const bool kRegistered = [] {
+  for (const auto& [name, which] : {std::pair{"BM_ShellForce", PlateMaterial::kSteel},
+                                    std::pair{"BM_ShellForceJC", PlateMaterial::kCorticalBone}})
+    benchmark::RegisterBenchmark(name, BM_ShellForce, which)
+        ->Arg(1)
+        ->Arg(2)
+        ->UseRealTime()
+        ->Unit(benchmark::kMicrosecond);
+  return true;
+}();
 
 }  // namespace blunt::bench

@@ -644,12 +644,12 @@ void SphSystem::restore_state(Executor& ex, const SphState& s) {
   for (const auto& a : s.held)
     if (a.size() != 0 && a.size() != n)
       bad("held forces for " + std::to_string(a.size()) + " particles, not " + std::to_string(n));
-  if (!(s.sub_time >= 0.0) || s.sub_count < 0) bad("negative subcycling interval");
   for (const auto& a : s.prev_held)
     if (a.size() != 0 && a.size() != n)
       bad("previous held forces for " + std::to_string(a.size()) + " particles, not " +
           std::to_string(n));
-  if (!(s.sub_interval >= 0.0)) bad("negative subcycling interval");
+  if (!(s.sub_time >= 0.0) || s.sub_count < 0 || !(s.sub_interval >= 0.0))
+    bad("negative subcycling interval");
   held_ = s.held;
   sub_time_ = s.sub_time;
   sub_count_ = s.sub_count;
@@ -1356,8 +1356,8 @@ void SphSystem::compute_forces(Executor& ex, double dt_prev, std::int64_t cycle,
   if (!initialized_) throw std::logic_error("SphSystem::compute_forces before initialize()");
   cycle_ = cycle;
   time_ = time;
-  // subcycling: between evaluations the particles keep the last internal forces (why and the
-  // rule: SphOptions::subcycles)
+  // subcycling: between evaluations the particles take the internal forces extrapolated from
+  // the last two (why and the rule: SphOptions::subcycles)
   if (opt_.subcycles > 1) {
     sub_time_ += dt_prev;
     // (held_ is empty after a restart from a run that evaluated every cycle: evaluate now)
@@ -1365,23 +1365,17 @@ void SphSystem::compute_forces(Executor& ex, double dt_prev, std::int64_t cycle,
         sub_time_ + dt_prev <= dt_stable_) {
       ++sub_count_;
       // linear in time through the last two evaluations (F_k + (t - t_k) / (t_k - t_(k-1))
-      // (F_k - F_(k-1))), where both are of the same store order; else held
+      // (F_k - F_(k-1))), where both are of the same store order; else held (slope 0 on F_k
+      // itself, exactly F_k)
       const double slope = sub_slope_ ? sub_time_ / sub_interval_ : 0.0;
-      ex.run(ex.pass_id("sph.hold"), num_chunks(), [this, slope](std::size_t c) {
+      const std::array<AlignedVector<double>, 3>& base = sub_slope_ ? prev_held_ : held_;
+      ex.run(ex.pass_id("sph.hold"), num_chunks(), [this, slope, &base](std::size_t c) {
         ParticleStore& p = ps_;
         const std::size_t b = c * opt_.chunk, e = std::min(b + opt_.chunk, p.size());
-        if (slope == 0.0) {
-          for (std::size_t i = b; i < e; ++i) {
-            p.fx[i] = held_[0][i];
-            p.fy[i] = held_[1][i];
-            p.fz[i] = held_[2][i];
-          }
-          return;
-        }
         for (std::size_t i = b; i < e; ++i) {
-          p.fx[i] = held_[0][i] + slope * (held_[0][i] - prev_held_[0][i]);
-          p.fy[i] = held_[1][i] + slope * (held_[1][i] - prev_held_[1][i]);
-          p.fz[i] = held_[2][i] + slope * (held_[2][i] - prev_held_[2][i]);
+          p.fx[i] = held_[0][i] + slope * (held_[0][i] - base[0][i]);
+          p.fy[i] = held_[1][i] + slope * (held_[1][i] - base[1][i]);
+          p.fz[i] = held_[2][i] + slope * (held_[2][i] - base[2][i]);
         }
       });
       return;
