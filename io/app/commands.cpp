@@ -598,8 +598,8 @@ int cmd_check(const std::string& path, const std::vector<std::string>& sets) {
       }
     }
     if (!m.sph_materials.empty() && m.sph_options.subcycles > 1)
-      fmt::print("SPH: the particles' internal forces every {} cycles at most, held in between "
-                 "(sph.subcycles)\n",
+      fmt::print("SPH: the particles' internal forces every {} cycles at most, extrapolated "
+                 "linearly from the last two evaluations in between (sph.subcycles)\n",
                  m.sph_options.subcycles);
     double mass_particles = 0.0;
     for (std::size_t i = 0; i < m.particles.size(); ++i) mass_particles += m.particles.mass[i];
