@@ -13,6 +13,8 @@
 
 namespace blunt {
 
+bool g_contact_scalar_plane_test = false;
+
 namespace {
 // body(begin, end) over [0, n) in chunks of `chunk`: through the executor's pass when there is
 // one, else serially. Each chunk writes only its own outputs (design.md Sec. 6).
@@ -630,7 +632,52 @@ double contact_reach(const SurfaceContact& c) {
 void plane_test(const SurfaceContact& c, std::int32_t from, std::int32_t to, const Vec3<double>& p,
                 PairBlock& pb) {
   const double reach = contact_reach(c);
-  for (std::int32_t j = from; j < to; ++j) {
+  std::int32_t j = from;
+#if BLUNT_ENABLE_SIMD && defined(__AVX512F__) && defined(__AVX512VL__)
+  // 8 candidates at a time: their plane records (8 doubles, aligned) loaded and transposed, the
+  // same tests in the same operations as the scalar loop below (NaN included: every comparison
+  // is the negation of the scalar loop's `continue` test), the survivors compressed in order
+  // (why: the scalar loop's unpredictable branches made it the largest contact function of
+  // case A, bench/README.md "Contact")
+  if (!g_contact_scalar_plane_test) {
+    const double* planes = c.seg_plane.data();
+    const __m512d vpx = _mm512_set1_pd(p.x), vpy = _mm512_set1_pd(p.y), vpz = _mm512_set1_pd(p.z);
+    const __m512d vreach = _mm512_set1_pd(reach), vthick = _mm512_set1_pd(c.thickness);
+    const __m512d zero = _mm512_setzero_pd();
+    for (; j + 8 <= to; j += 8) {
+      const std::int32_t* sg = c.cand.data() + j;
+      const auto rec = [&](int l) {
+        return _mm512_load_pd(planes + kPlaneSize * static_cast<std::size_t>(sg[l]));
+      };
+      __m512d f[8];  // ctr x y z, normal x y z, warp, off
+      simd::transpose8x8(rec(0), rec(1), rec(2), rec(3), rec(4), rec(5), rec(6), rec(7), f);
+      const __m512d dx = _mm512_sub_pd(vpx, f[0]), dy = _mm512_sub_pd(vpy, f[1]),
+                    dz = _mm512_sub_pd(vpz, f[2]);
+      // dot(p - ctr, u) as kernels/tensor.hpp's dot: fma(z, z, fma(y, y, x * x))
+      const __m512d dt =
+          _mm512_fmadd_pd(dz, f[5], _mm512_fmadd_pd(dy, f[4], _mm512_mul_pd(dx, f[3])));
+      const __m512d warp = f[6], off = f[7];
+      const __m512d d = _mm512_sub_pd(dt, off);
+      // std::min(reach, off) is (off < reach ? off : reach), as _mm512_min_pd(off, reach)
+      const __m512d reach_seg = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(off, zero, _CMP_GT_OQ),
+                                                     vreach, _mm512_min_pd(off, vreach));
+      const __mmask8 keep =
+          _mm512_cmp_pd_mask(warp, zero, _CMP_NLT_UQ) &
+          _mm512_cmp_pd_mask(_mm512_sub_pd(d, warp), vthick, _CMP_NGE_UQ) &
+          _mm512_cmp_pd_mask(_mm512_add_pd(d, warp),
+                             _mm512_sub_pd(_mm512_setzero_pd(), reach_seg), _CMP_NLE_UQ);
+      const auto n_keep = static_cast<unsigned>(__builtin_popcount(keep));
+      const auto out = static_cast<__mmask8>((1u << n_keep) - 1u);
+      const __m256i vseg = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(sg));
+      _mm256_mask_storeu_epi32(pb.seg + pb.count, out, _mm256_maskz_compress_epi32(keep, vseg));
+      _mm512_mask_storeu_pd(pb.p[0] + pb.count, out, vpx);
+      _mm512_mask_storeu_pd(pb.p[1] + pb.count, out, vpy);
+      _mm512_mask_storeu_pd(pb.p[2] + pb.count, out, vpz);
+      pb.count += n_keep;
+    }
+  }
+#endif
+  for (; j < to; ++j) {
     const std::int32_t seg = c.cand[static_cast<std::size_t>(j)];
     // the distance to the plane through the centroid with the normal of the diagonals, widened
     // by the face's warp (its nodes' spread about that plane)

@@ -116,6 +116,11 @@ inline constexpr std::size_t kPlaneChunk = 256;
 void surface_contact_planes_prepare(SurfaceContact& c);
 void surface_contact_planes_range(const Model& m, SurfaceContact& c, std::size_t begin,
                                   std::size_t end);
+// Tests only: true makes the narrow phase's plane test (the cheap rejection on seg_plane) take
+// its scalar loop for every candidate instead of the AVX-512 one, which must give the same bits
+// (test Contact.PlaneTestLanesGiveTheScalarLoopsBits). Not for use while a solver steps on
+// another thread.
+extern bool g_contact_scalar_plane_test;
 // Narrow phase of the active slaves c.active[begin, end) (those with candidates), on the planes
 // of surface_contact_planes().
 inline constexpr std::uint32_t kSurfaceChunk = 64;

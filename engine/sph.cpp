@@ -128,29 +128,13 @@ BLUNT_FORCE_INLINE const double* rec_at(const double* rec, std::int32_t j) {
   return rec + (static_cast<std::size_t>(static_cast<std::uint32_t>(j)) << 3);
 }
 #if defined(__AVX512F__)
-// The 8 x 8 transpose of r (rows) into out (columns), 24 shuffles; its own inverse.
+// The 8 x 8 transpose of r (rows) into out (columns) (engine/simd.hpp).
 BLUNT_FORCE_INLINE void transpose8(const __m512d r0, const __m512d r1, const __m512d r2,
                                    const __m512d r3, const __m512d r4, const __m512d r5,
                                    const __m512d r6, const __m512d r7, Lane* out) {
-  // pairs of records: t0 = (r0[0] r1[0] | r0[2] r1[2] | r0[4] r1[4] | r0[6] r1[6]), t1 the odd
-  // fields
-  const __m512d t0 = _mm512_unpacklo_pd(r0, r1), t1 = _mm512_unpackhi_pd(r0, r1);
-  const __m512d t2 = _mm512_unpacklo_pd(r2, r3), t3 = _mm512_unpackhi_pd(r2, r3);
-  const __m512d t4 = _mm512_unpacklo_pd(r4, r5), t5 = _mm512_unpackhi_pd(r4, r5);
-  const __m512d t6 = _mm512_unpacklo_pd(r6, r7), t7 = _mm512_unpackhi_pd(r6, r7);
-  // quads: u0 = (fields 0 of r0..r3 | fields 4 of r0..r3) in 128-bit lanes 0,2 | 1,3 order
-  const __m512d u0 = _mm512_shuffle_f64x2(t0, t2, 0x88), u1 = _mm512_shuffle_f64x2(t0, t2, 0xDD);
-  const __m512d u2 = _mm512_shuffle_f64x2(t1, t3, 0x88), u3 = _mm512_shuffle_f64x2(t1, t3, 0xDD);
-  const __m512d u4 = _mm512_shuffle_f64x2(t4, t6, 0x88), u5 = _mm512_shuffle_f64x2(t4, t6, 0xDD);
-  const __m512d u6 = _mm512_shuffle_f64x2(t5, t7, 0x88), u7 = _mm512_shuffle_f64x2(t5, t7, 0xDD);
-  out[0] = Lane(_mm512_shuffle_f64x2(u0, u4, 0x88));
-  out[4] = Lane(_mm512_shuffle_f64x2(u0, u4, 0xDD));
-  out[2] = Lane(_mm512_shuffle_f64x2(u1, u5, 0x88));
-  out[6] = Lane(_mm512_shuffle_f64x2(u1, u5, 0xDD));
-  out[1] = Lane(_mm512_shuffle_f64x2(u2, u6, 0x88));
-  out[5] = Lane(_mm512_shuffle_f64x2(u2, u6, 0xDD));
-  out[3] = Lane(_mm512_shuffle_f64x2(u3, u7, 0x88));
-  out[7] = Lane(_mm512_shuffle_f64x2(u3, u7, 0xDD));
+  __m512d o[8];
+  simd::transpose8x8(r0, r1, r2, r3, r4, r5, r6, r7, o);
+  for (int k = 0; k < 8; ++k) out[k] = Lane(o[k]);
 }
 #endif
 BLUNT_FORCE_INLINE Fields8 fetch8(const double* rec, const Gather& g) {

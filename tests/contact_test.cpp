@@ -512,15 +512,20 @@ TEST(Tie, GapWithinTheToleranceIsKept) {
 
 // An eroded element leaves the contact surface: with every element of the lower bar eroded
 // (a Johnson-Cook bar whose alive flags are cleared), the upper bar passes through untouched.
-TEST(Contact, ErodedElementsLeaveTheSurface) {
+// bars_colliding.toml with the lower bar of an erodible material (its elements are then marked
+// eroded by the tests).
+std::string eroded_bars_scene() {
   std::string text = test::read_file(scene_path("bars_colliding.toml"));
   text = test::with(text, "[parts.lower]\nmaterial = \"steel\"",
                     "[parts.lower]\nmaterial = \"brittle\"");
-  text = test::with(text, "[parts.upper]",
+  return test::with(text, "[parts.upper]",
                     "[materials.brittle]\nmodel = \"johnson_cook\"\ndensity = \"7850 kg/m^3\"\n"
                     "young_modulus = \"210 GPa\"\npoisson_ratio = 0.0\nyield_stress = \"1 GPa\"\n"
                     "failure_strain = 0.5\n\n[parts.upper]");
-  BuiltScene s = build_scene(read_scene_string(text, "eroded.toml"));
+}
+
+TEST(Contact, ErodedElementsLeaveTheSurface) {
+  BuiltScene s = build_scene(read_scene_string(eroded_bars_scene(), "eroded.toml"));
   HexGroup& lower = s.model.groups[1];
   ASSERT_GE(lower.alive_state, 0);
   for (std::size_t e = 0; e < lower.num_elem; ++e) lower.state(lower.alive_state, e) = 0.0;
@@ -688,6 +693,55 @@ std::string fine_on_coarse_scene(bool two_way) {
   t += std::string("two_way = ") + (two_way ? "true" : "false") + "\n\n";
   t += "[[initial_velocity]]\npart = \"pad\"\nvelocity = [\"0 m/s\", \"0 m/s\", \"-5 m/s\"]\n";
   return t;
+}
+
+// The plane test's AVX-512 loop (8 candidates at a time, engine/contact.cpp) against its scalar
+// loop, stepped side by side: the same nodal forces every cycle, bit for bit. Three models that
+// take every branch of the test: particles against the faces of a hex plate (many candidates per
+// slave), a cube on a shell plate (faces half the thickness off the segment) and two bars
+// colliding with the lower one eroded (its faces flagged off the surface). (The test is a
+// conservative filter: a candidate kept by mistake is rejected by the projection after it, so
+// what this catches is a candidate wrongly rejected or a field read wrongly.)
+TEST(Contact, PlaneTestLanesGiveTheScalarLoopsBits) {
+  const std::pair<std::string, std::string> scenes[] = {
+      {"sph_block_plate.toml", test::read_file(scene_path("sph_block_plate.toml"))},
+      {"shell plate", shell_contact_scene(false, false)},
+      {"eroded bars", eroded_bars_scene()}};
+  std::size_t most_candidates = 0;
+  for (const auto& [name, text] : scenes) {
+    SCOPED_TRACE(name);
+    BuiltScene a = build_scene(read_scene_string(text, "a.toml"));
+    BuiltScene b = build_scene(read_scene_string(text, "b.toml"));
+    if (name == "eroded bars")
+      for (BuiltScene* s : {&a, &b}) {
+        HexGroup& lower = s->model.groups[1];
+        ASSERT_GE(lower.alive_state, 0);
+        for (std::size_t e = 0; e < lower.num_elem; ++e) lower.state(lower.alive_state, e) = 0.0;
+      }
+    Executor ex(1);
+    Solver sa(a.model, ex, a.options), sb(b.model, ex, b.options);
+    const NodeStore &na = a.model.nodes, &nb = b.model.nodes;
+    int hits = 0;
+    for (int cycle = 0; cycle < 400 && !sa.finished(); ++cycle) {
+      g_contact_scalar_plane_test = false;
+      sa.step();
+      g_contact_scalar_plane_test = true;
+      sb.step();
+      g_contact_scalar_plane_test = false;
+      ASSERT_TRUE(test::same_bits(na.fx, nb.fx) && test::same_bits(na.fy, nb.fy) &&
+                  test::same_bits(na.fz, nb.fz))
+          << "cycle " << cycle;
+      for (const SurfaceContact& c : a.model.surface_contacts) {
+        for (const std::int32_t h : c.hit) hits += h >= 0;
+        for (std::size_t k = 0; k + 1 < c.cand_ptr.size(); ++k)
+          most_candidates = std::max(most_candidates,
+                                     static_cast<std::size_t>(c.cand_ptr[k + 1] - c.cand_ptr[k]));
+      }
+    }
+    EXPECT_GT(hits, 0);  // contact acted in the cycles compared
+  }
+  // the lanes' loop ran (a slave with 8 candidates or more)
+  EXPECT_GE(most_candidates, 8u);
 }
 
 TEST(Contact, FineMasterOnACoarseSlaveNeedsBothWays) {
