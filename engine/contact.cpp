@@ -644,10 +644,14 @@ void plane_test(const SurfaceContact& c, std::int32_t from, std::int32_t to, con
     const __m512d vpx = _mm512_set1_pd(p.x), vpy = _mm512_set1_pd(p.y), vpz = _mm512_set1_pd(p.z);
     const __m512d vreach = _mm512_set1_pd(reach), vthick = _mm512_set1_pd(c.thickness);
     const __m512d zero = _mm512_setzero_pd();
-    for (; j + 8 <= to; j += 8) {
+    // the last group of fewer than 8 runs in the lanes as well, its idle lanes on the first
+    // candidate's record and masked out (why: most slaves have fewer than 8 candidates)
+    for (; j < to; j += 8) {
       const std::int32_t* sg = c.cand.data() + j;
+      const int live = std::min(8, to - j);
+      const auto live_mask = static_cast<__mmask8>((1u << live) - 1u);
       const auto rec = [&](int l) {
-        return _mm512_load_pd(planes + kPlaneSize * static_cast<std::size_t>(sg[l]));
+        return _mm512_load_pd(planes + kPlaneSize * static_cast<std::size_t>(sg[l < live ? l : 0]));
       };
       __m512d f[8];  // ctr x y z, normal x y z, warp, off
       simd::transpose8x8(rec(0), rec(1), rec(2), rec(3), rec(4), rec(5), rec(6), rec(7), f);
@@ -662,13 +666,13 @@ void plane_test(const SurfaceContact& c, std::int32_t from, std::int32_t to, con
       const __m512d reach_seg = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(off, zero, _CMP_GT_OQ),
                                                      vreach, _mm512_min_pd(off, vreach));
       const __mmask8 keep =
-          _mm512_cmp_pd_mask(warp, zero, _CMP_NLT_UQ) &
+          live_mask & _mm512_cmp_pd_mask(warp, zero, _CMP_NLT_UQ) &
           _mm512_cmp_pd_mask(_mm512_sub_pd(d, warp), vthick, _CMP_NGE_UQ) &
           _mm512_cmp_pd_mask(_mm512_add_pd(d, warp),
                              _mm512_sub_pd(_mm512_setzero_pd(), reach_seg), _CMP_NLE_UQ);
       const auto n_keep = static_cast<unsigned>(__builtin_popcount(keep));
       const auto out = static_cast<__mmask8>((1u << n_keep) - 1u);
-      const __m256i vseg = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(sg));
+      const __m256i vseg = _mm256_maskz_loadu_epi32(live_mask, sg);
       _mm256_mask_storeu_epi32(pb.seg + pb.count, out, _mm256_maskz_compress_epi32(keep, vseg));
       _mm512_mask_storeu_pd(pb.p[0] + pb.count, out, vpx);
       _mm512_mask_storeu_pd(pb.p[1] + pb.count, out, vpy);
