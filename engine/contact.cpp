@@ -668,8 +668,8 @@ void plane_test(const SurfaceContact& c, std::int32_t from, std::int32_t to, con
       const __mmask8 keep =
           live_mask & _mm512_cmp_pd_mask(warp, zero, _CMP_NLT_UQ) &
           _mm512_cmp_pd_mask(_mm512_sub_pd(d, warp), vthick, _CMP_NGE_UQ) &
-          _mm512_cmp_pd_mask(_mm512_add_pd(d, warp),
-                             _mm512_sub_pd(_mm512_setzero_pd(), reach_seg), _CMP_NLE_UQ);
+          _mm512_cmp_pd_mask(_mm512_add_pd(d, warp), _mm512_sub_pd(zero, reach_seg),
+                             _CMP_NLE_UQ);
       const auto n_keep = static_cast<unsigned>(__builtin_popcount(keep));
       const auto out = static_cast<__mmask8>((1u << n_keep) - 1u);
       const __m256i vseg = _mm256_maskz_loadu_epi32(live_mask, sg);
