@@ -195,7 +195,7 @@ void sph_cycle(benchmark::State& state, const SphOptions& opt) {
   };
   std::vector<Counter> counters = {{"rate_ns", {"sph.rate"}},
                                    {"force_ns", {"sph.force"}},
-                                   {"nbr_ns", {"sph.nbr.search", "sph.nbr.gather"}},
+                                   {"nbr_ns", {"sph.nbr.order", "sph.nbr.search", "sph.nbr.gather"}},
                                    {"pack_ns", {"sph.pack"}},
                                    {"integrate_ns", {"sph.integrate"}}};
   const auto total = [&](const Counter& c) {

@@ -27,6 +27,31 @@ std::string particle_name(const ParticleStore& ps, std::size_t i) {
   return s.str();
 }
 
+// Sorts a[0..n) ascending. Insertion sort, O(n + inversions), for the lists of a store that is
+// nearly in cell order (sorted once and then moved a little, or filled lattice plane by lattice
+// plane: the hits come cell by cell, each cell's in index order, so few are out of place); past
+// 8 n moves it hands the rest to std::sort (a store in random order). Why: std::sort of every
+// list was most of the search's time in such stores (4-5 times the search of a cell-ordered
+// store). The values are distinct, so the result is the same either way.
+void sort_nearly_sorted(std::int32_t* a, std::size_t n) {
+  std::size_t moves = 0;
+  const std::size_t budget = 8 * n;
+  for (std::size_t k = 1; k < n; ++k) {
+    const std::int32_t v = a[k];
+    std::size_t m = k;
+    while (m > 0 && a[m - 1] > v) {
+      a[m] = a[m - 1];
+      --m;
+    }
+    a[m] = v;
+    moves += k - m;
+    if (moves > budget) {
+      std::sort(a, a + n);
+      return;
+    }
+  }
+}
+
 }  // namespace
 
 SphNeighbours::SphNeighbours(const NeighbourParams& params) : params_(params) {
@@ -217,14 +242,18 @@ void SphNeighbours::query(const ParticleStore& ps, std::size_t i, ChunkBuffer& o
   std::int32_t* o = out.v.data() + first;
   std::size_t cnt = 0;
   const auto self = static_cast<std::int32_t>(i);
+  // the candidates' positions in cell order: the store itself, or its copy in that order
+  const double* qx = Identity ? px : sorted_x_.data();
+  const double* qy = Identity ? py : sorted_y_.data();
+  const double* qz = Identity ? pz : sorted_z_.data();
   for (std::size_t r = 0; r < num_rows; ++r) {
     const std::int32_t b = rows[2 * r], e = rows[2 * r + 1];
     std::int32_t s = b;
 #if BLUNT_NBR_AVX512
-    if constexpr (Identity) {
-      // 8 candidates at a time (the store is in cell order: a row's candidates are consecutive
-      // particles), the hits compressed in a register and stored in order: the same distance
-      // test (mul, add, no fma) and the same lists as the scalar loop below
+    {
+      // 8 candidates at a time (a row's candidates are consecutive in cell order), the hits'
+      // particle indices compressed in a register and stored in order: the same distance test
+      // (mul, add, no fma) and the same lists as the scalar loop below
       const __m512d vxi = _mm512_set1_pd(xi), vyi = _mm512_set1_pd(yi), vzi = _mm512_set1_pd(zi);
       const __m512d vr2 = _mm512_set1_pd(r2_max);
       const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
@@ -232,14 +261,18 @@ void SphNeighbours::query(const ParticleStore& ps, std::size_t i, ChunkBuffer& o
       for (; s < e; s += 8) {
         const int left = e - s;
         const auto in = static_cast<__mmask8>(left >= 8 ? 0xFFu : (1u << left) - 1u);
-        const __m512d dx = _mm512_sub_pd(vxi, _mm512_maskz_loadu_pd(in, px + s));
-        const __m512d dy = _mm512_sub_pd(vyi, _mm512_maskz_loadu_pd(in, py + s));
-        const __m512d dz = _mm512_sub_pd(vzi, _mm512_maskz_loadu_pd(in, pz + s));
-        const __m512d r2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
-                                         _mm512_mul_pd(dz, dz));
-        const __m256i vj = _mm256_add_epi32(_mm256_set1_epi32(s), lane);
-        const __mmask8 hit = _mm512_mask_cmp_pd_mask(in, r2, vr2, _CMP_LT_OQ) &
-                             _mm256_cmpneq_epi32_mask(vj, vself);
+        const __m512d dx = _mm512_sub_pd(vxi, _mm512_maskz_loadu_pd(in, qx + s));
+        const __m512d dy = _mm512_sub_pd(vyi, _mm512_maskz_loadu_pd(in, qy + s));
+        const __m512d dz = _mm512_sub_pd(vzi, _mm512_maskz_loadu_pd(in, qz + s));
+        const __m512d r2 = _mm512_add_pd(
+            _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
+        __m256i vj;
+        if constexpr (Identity)
+          vj = _mm256_add_epi32(_mm256_set1_epi32(s), lane);
+        else
+          vj = _mm256_maskz_loadu_epi32(in, sorted_.data() + s);
+        const __mmask8 hit =
+            _mm512_mask_cmp_pd_mask(in, r2, vr2, _CMP_LT_OQ) & _mm256_cmpneq_epi32_mask(vj, vself);
         const auto n_hit = static_cast<unsigned>(__builtin_popcount(hit));
         _mm256_mask_storeu_epi32(o + cnt, static_cast<__mmask8>((1u << n_hit) - 1u),
                                  _mm256_maskz_compress_epi32(hit, vj));
@@ -249,7 +282,7 @@ void SphNeighbours::query(const ParticleStore& ps, std::size_t i, ChunkBuffer& o
 #endif
     for (; s < e; ++s) {
       const std::int32_t j = Identity ? s : sorted_[static_cast<std::size_t>(s)];
-      const double dx = xi - px[j], dy = yi - py[j], dz = zi - pz[j];
+      const double dx = xi - qx[s], dy = yi - qy[s], dz = zi - qz[s];
       const double r2 = dx * dx + dy * dy + dz * dz;
       o[cnt] = j;
       cnt += static_cast<std::size_t>((r2 < r2_max) & (j != self));
@@ -257,7 +290,7 @@ void SphNeighbours::query(const ParticleStore& ps, std::size_t i, ChunkBuffer& o
   }
   out.used = first + cnt;
   // a store not in cell order gives the candidates out of order: sort this particle's list
-  if (!Identity && !std::is_sorted(o, o + cnt)) std::sort(o, o + cnt);
+  if constexpr (!Identity) sort_nearly_sorted(o, cnt);
 }
 
 void SphNeighbours::build(const ParticleStore& ps, Executor& ex) {
@@ -272,6 +305,25 @@ void SphNeighbours::build(const ParticleStore& ps, Executor& ex) {
   if (chunk_buf_.size() < num_chunks) chunk_buf_.resize(num_chunks);  // never shrinks: reuse
 
   // (pass names of at most 15 characters: std::string's small buffer, no allocation per build)
+  // Pass 0 (a store not in cell order): the positions copied in cell order, each chunk its own
+  // range of sorted_ (why: the search reads every candidate's position from 5 x 5 rows of cells
+  // per particle; through sorted_ those reads were scattered, and the search took 5 times as
+  // long as in a cell-ordered store)
+  if (!identity_) {
+    sorted_x_.resize(n);
+    sorted_y_.resize(n);
+    sorted_z_.resize(n);
+    ex.run(ex.pass_id("sph.nbr.order"), num_chunks, [this, &ps](std::size_t c) {
+      const std::size_t begin = c * params_.chunk;
+      const std::size_t end = std::min(begin + params_.chunk, ps.size());
+      for (std::size_t k = begin; k < end; ++k) {
+        const auto j = static_cast<std::size_t>(sorted_[k]);
+        sorted_x_[k] = ps.x[j];
+        sorted_y_[k] = ps.y[j];
+        sorted_z_[k] = ps.z[j];
+      }
+    });
+  }
   // Pass 1: each chunk writes the lists of its particles into its own buffer (no shared writes).
   ex.run(ex.pass_id("sph.nbr.search"), num_chunks, [this, &ps](std::size_t c) {
     const std::size_t begin = c * params_.chunk;

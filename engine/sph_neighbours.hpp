@@ -7,7 +7,8 @@
 // and j lists i): particle i's list holds every j != i with |x_i - x_j|^2 < R^2 at the build, in
 // ascending j, in CSR form (idx[ptr[i] .. ptr[i+1])).
 //
-// Passes (Executor timers): "sph.nbr.search" (the lists, per chunk), "sph.nbr.gather" (CSR).
+// Passes (Executor timers): "sph.nbr.order" (a store not in cell order: the positions copied in
+// cell order), "sph.nbr.search" (the lists, per chunk), "sph.nbr.gather" (CSR).
 //
 // Determinism: each particle's list is a function of the positions only (the candidates come
 // from fixed cells, are filtered by one distance test and end sorted), and the lists are written
@@ -16,7 +17,10 @@
 //
 // Cell order: sort_permutation() returns the order by (cell index, current index); applying it
 // (apply_permutation, engine/particles.hpp) before build() puts neighbours close in memory and
-// makes the candidates come out already ascending (no per-list sort).
+// makes the candidates come out already ascending (no per-list sort). A store not in cell order
+// (a run without SphOptions::sort_on_rebuild) is searched through a copy of the positions in
+// cell order, and each list is sorted (insertion sort: such stores are nearly in cell order, so
+// the lists nearly sorted; std::sort past 8 moves per entry).
 //
 // Rebuild criterion: positions and h_max are kept at each build. A pair that is within the
 // support now was within R at the build if 2 d_max + support_factor (h_max - h_max_build) <= skin
@@ -100,7 +104,8 @@ class SphNeighbours {
   void row_range(std::int64_t key0, std::int64_t key1, std::int32_t& begin,
                  std::int32_t& end) const;
   // Appends the list of particle i to out. Identity: the store is in cell order (sorted_ is the
-  // identity), so the candidates are read straight from the position arrays.
+  // identity), so the candidates are read straight from the position arrays; otherwise from
+  // their copy in cell order (sorted_x_ ..), and the list is sorted afterwards.
   struct ChunkBuffer {
     std::vector<std::int32_t> v;  // storage, grown on demand, never shrunk
     std::size_t used = 0;
@@ -120,6 +125,9 @@ class SphNeighbours {
   std::vector<std::int64_t> key_;         // cell key of each particle
   std::vector<std::int32_t> cell_ix_;     // cell coordinates of each particle, 3 per particle
   std::vector<std::int32_t> sorted_;      // particles by (cell key, index)
+  // the positions in that order (a store not in cell order only; written by build()), m: a
+  // row's candidates are then consecutive in memory, as in a cell-ordered store
+  AlignedVector<double> sorted_x_, sorted_y_, sorted_z_;
   std::vector<std::int32_t> cell_start_;  // dense: sorted_ range of cell k
   std::vector<std::int64_t> occ_key_;     // sparse: occupied cell keys, ascending
   std::vector<std::int32_t> occ_start_;   // sparse: sorted_ range of occ_key_[k]

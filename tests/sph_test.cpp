@@ -290,6 +290,33 @@ TEST(SphNeighbours, EqualBruteForce) {
   expect_equal_lists(nb, ps);
 }
 
+// A store sorted by cell and then moved a little (the usual case of a run that does not sort on
+// rebuild): the search reads the positions through their copy in cell order and sorts each list
+// from nearly sorted candidates (engine/sph_neighbours.cpp); the lists must equal brute force.
+TEST(SphNeighbours, NearlyCellOrderedStoreEqualsBruteForce) {
+  Executor ex(2);
+  ParticleStore ps = random_particles(3000, 4);
+  const double skin = 0.1 * h_max(ps);
+  SphNeighbours nb(NeighbourParams{2.0, skin, 0.0, 128});
+  PermutationScratch scratch;
+  apply_permutation(ps, nb.sort_permutation(ps), scratch);
+  nb.build(ps, ex);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> move(-0.4 * nb.cell(), 0.4 * nb.cell());
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    ps.x[i] += move(rng);
+    ps.y[i] += move(rng);
+    ps.z[i] += move(rng);
+  }
+  const auto perm = SphNeighbours(NeighbourParams{2.0, skin, 0.0, 128}).sort_permutation(ps);
+  std::size_t out_of_place = 0;
+  for (std::size_t k = 0; k < perm.size(); ++k)
+    out_of_place += perm[k] != static_cast<std::int32_t>(k) ? 1 : 0;
+  EXPECT_GT(out_of_place, ps.size() / 10);  // the store is no longer in cell order
+  nb.build(ps, ex);
+  expect_equal_lists(nb, ps);
+}
+
 TEST(SphNeighbours, FarApartParticlesUseTheSparseGrid) {
   Executor ex(1);
   ParticleStore ps = random_particles(1500, 2);
