@@ -135,8 +135,14 @@ BLUNT_HD BLUNT_FORCE_INLINE void hex8_update_form(const T* x, const T* y, const 
   } else {
     const T bb = hex_gradient_norm_sq(g);
     const T mod_hg(mat.hourglass_modulus());
-    const T c_hg = mat.hourglass_modulus() == mat.wave_modulus() ? c : sqrt(mod_hg / rho);
-    const T c_v = T(0.25 * ctl.hourglass.kappa_visc) * rho * c_hg * sqrt(bb * T(1.0 / 1.5));
+    // the viscous coefficient only where the form has one (why: its square roots, and the
+    // division of a hyperelastic part's c_hg, cost a batch of the stiffness form for nothing;
+    // the branch is uniform over a group)
+    T c_v(0);
+    if (ctl.hourglass.kappa_visc != 0.0) {
+      const T c_hg = mat.hourglass_modulus() == mat.wave_modulus() ? c : sqrt(mod_hg / rho);
+      c_v = T(0.25 * ctl.hourglass.kappa_visc) * rho * c_hg * sqrt(bb * T(1.0 / 1.5));
+    }
     const T c_s = T(ctl.hourglass.kappa_stiff / 8.0) * mod_hg * bb * inv_v;
     Vec3<T> qv[4];
     hourglass_velocities(g, ev, l, qv);
