@@ -308,7 +308,8 @@ TEST(SphNeighbours, NearlyCellOrderedStoreEqualsBruteForce) {
     ps.y[i] += move(rng);
     ps.z[i] += move(rng);
   }
-  const auto perm = SphNeighbours(NeighbourParams{2.0, skin, 0.0, 128}).sort_permutation(ps);
+  SphNeighbours probe(NeighbourParams{2.0, skin, 0.0, 128});  // (the span lives in probe)
+  const auto perm = probe.sort_permutation(ps);
   std::size_t out_of_place = 0;
   for (std::size_t k = 0; k < perm.size(); ++k)
     out_of_place += perm[k] != static_cast<std::int32_t>(k) ? 1 : 0;
