@@ -9,7 +9,9 @@
 //                                          when needed (amortised), rate (density, stress),
 //                                          force, integration; 26 100 and 108 000 particles.
 //                                          Mediastinum material (E 0.05 MPa, nu 0.45, rho 1000),
-//                                          artificial stress on, cell sort on rebuild, a
+//                                          artificial stress on, the store in its lattice fill
+//                                          order (x fastest, z slowest) and never sorted by
+//                                          cell, as in the solver's runs; a
 //                                          rotation of 30 rad/s (0.9 m/s at the middle of the
 //                                          26 100 block's faces: a rebuild every ~9 cycles,
 //                                          like a 20 m/s impact zone at the solid's 2 us time
@@ -22,8 +24,8 @@
 //                                          rebuilds per cycle, neighbours per particle
 //   BM_SphCyclePlain/26100/<threads>      the same without the order-1 correction and the
 //                                          artificial stress
-//   BM_SphCycleNoSort/26100/<threads>     the defaults without the cell sort on rebuild (one
-//                                          sort at set-up)
+//   BM_SphCycleCellSort/<particles>/<threads>  the defaults with the store sorted by cell at
+//                                          set-up and at every rebuild (sort_on_rebuild)
 //   BM_SphPlate/<layers>/<threads>        the oscillating plate (scenes/sph_plate.hpp) run once
 //                                          at 10 (Gray et al.'s dx = 2 mm) and 14 particles
 //                                          across; counters period_s, period_error_pct, cycles
@@ -168,14 +170,15 @@ void sph_cycle(benchmark::State& state, const SphOptions& opt) {
       ps.z[i] *= scale;
     }
   };
+  // (each rebuild in the store's order, or with the cell sort where the options have it)
   map_positions(0.0, 0.9);
-  sys.sort_by_cell(ex);
+  sys.rebuild_neighbours(ex);
   map_positions(0.0, 1.0 / 0.9);
   map_positions(0.7853981633974483, 1.1);
-  sys.sort_by_cell(ex);
+  sys.rebuild_neighbours(ex);
   map_positions(0.0, 1.0 / 1.1);
   map_positions(-0.7853981633974483, 1.0);
-  sys.sort_by_cell(ex);
+  sys.rebuild_neighbours(ex);
   double dt_prev = 0.0;
   std::int64_t cycle = 0;
   const auto one_cycle = [&] {
@@ -219,27 +222,24 @@ void sph_cycle(benchmark::State& state, const SphOptions& opt) {
   state.counters["exec_threads"] = static_cast<double>(state.range(1));
 }
 
-// the defaults (order-1 correction and artificial stress on), cell sort on rebuild
-void BM_SphCycle(benchmark::State& state) {
-  SphOptions opt;
-  opt.sort_on_rebuild = true;
-  sph_cycle(state, opt);
-}
+// the defaults (order-1 correction and artificial stress on) as the solver runs them: the store
+// in its lattice fill order (x fastest, z slowest, as scenes/particle_fill.hpp fills a part),
+// never sorted by cell
+void BM_SphCycle(benchmark::State& state) { sph_cycle(state, SphOptions{}); }
 
 // for comparison: plain SPH (no correction, no artificial stress)
 void BM_SphCyclePlain(benchmark::State& state) {
   SphOptions opt;
-  opt.sort_on_rebuild = true;
   opt.gradient_correction = false;
   opt.artificial_stress = false;
   sph_cycle(state, opt);
 }
 
-// for comparison: the defaults without the cell sort on rebuild (the store is sorted once, by
-// the set-up's sort_by_cell(), and then keeps that order while the block rotates)
-void BM_SphCycleNoSort(benchmark::State& state) {
+// for comparison: the defaults with the store sorted by cell at set-up and at every rebuild
+// (SphOptions::sort_on_rebuild; slower than the fill order at 108 000 particles, bench/README.md)
+void BM_SphCycleCellSort(benchmark::State& state) {
   SphOptions opt;
-  opt.sort_on_rebuild = false;
+  opt.sort_on_rebuild = true;
   sph_cycle(state, opt);
 }
 
@@ -269,8 +269,8 @@ BENCHMARK(BM_SphCyclePlain)
     ->ArgsProduct({{26100}, {1, 2}})
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_SphCycleNoSort)
-    ->ArgsProduct({{26100}, {1, 2}})
+BENCHMARK(BM_SphCycleCellSort)
+    ->ArgsProduct({{26100, 108000}, {1, 2}})
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SphPlate)

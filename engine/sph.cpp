@@ -659,7 +659,11 @@ void SphSystem::sort_by_cell(Executor& ex) {
 }
 
 void SphSystem::update_neighbours(Executor& ex) {
-  if (!nb_.needs_rebuild(ps_)) return;
+  if (nb_.needs_rebuild(ps_)) rebuild_neighbours(ex);
+}
+
+void SphSystem::rebuild_neighbours(Executor& ex) {
+  if (!initialized_) throw std::logic_error("SphSystem::rebuild_neighbours before initialize()");
   try {
     if (opt_.sort_on_rebuild)
       permute_and_build(ex);

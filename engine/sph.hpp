@@ -37,8 +37,9 @@
 //
 // Determinism: every pass runs through Executor::run over fixed chunks of `chunk` particles and
 // writes only its own particles' outputs (no atomics, no scatter); each particle sums over its
-// own full neighbour list in list order (ascending), in SIMD lanes of the same fixed width and a
-// fixed horizontal reduction; reductions (energies, dt, min/max) go over the chunks in order.
+// own full neighbour list in list order (the cell order of engine/sph_neighbours.hpp), in SIMD
+// lanes of the same fixed width and a fixed horizontal reduction; reductions (energies, dt,
+// min/max) go over the chunks in order.
 // Serial and threaded runs are bitwise identical. (Scalar and SIMD builds differ at round-off:
 // the lane partial sums change the order of the additions.)
 //
@@ -54,7 +55,10 @@
 // memory, and the lists come out sorted. Particle indices change (ext_id moves with the
 // particle): a caller that keeps particle indices must check permutations() after
 // compute_forces() and remap them with last_permutation() (new k = old perm[k]). Images are
-// remapped here. Off by default; sort_by_cell() does one sort on demand.
+// remapped here. Off by default; sort_by_cell() does one sort on demand. (Why off: a store filled
+// on a lattice, x fastest and z slowest, as scenes/particle_fill.hpp fills them, keeps its
+// neighbours closer in memory than the cell order does: the force pass of a 108 000-particle
+// block took 14 % less time in the fill order; bench/README.md, "SPH".)
 //
 // Errors: a non-finite position, velocity, density, stress or energy, a density <= 0 or a
 // non-finite force stops the run with blunt::SolverFailure naming the particle (index, ext id,
@@ -242,6 +246,9 @@ class SphSystem {
 
   // Reorders the store by grid cell now and rebuilds the lists (see "Permutation").
   void sort_by_cell(Executor& ex);
+  // Rebuilds the neighbour lists now, as compute_forces() does once the skin is used up (with
+  // the cell sort of sort_on_rebuild, if on). Throws SolverFailure as that rebuild does.
+  void rebuild_neighbours(Executor& ex);
   std::int64_t permutations() const { return permutations_; }
   std::span<const std::int32_t> last_permutation() const { return last_perm_; }
 

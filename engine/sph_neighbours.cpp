@@ -27,31 +27,6 @@ std::string particle_name(const ParticleStore& ps, std::size_t i) {
   return s.str();
 }
 
-// Sorts a[0..n) ascending. Insertion sort, O(n + inversions), for the lists of a store that is
-// nearly in cell order (sorted once and then moved a little, or filled lattice plane by lattice
-// plane: the hits come cell by cell, each cell's in index order, so few are out of place); past
-// 8 n moves it hands the rest to std::sort (a store in random order). Why: std::sort of every
-// list was most of the search's time in such stores (4-5 times the search of a cell-ordered
-// store). The values are distinct, so the result is the same either way.
-void sort_nearly_sorted(std::int32_t* a, std::size_t n) {
-  std::size_t moves = 0;
-  const std::size_t budget = 8 * n;
-  for (std::size_t k = 1; k < n; ++k) {
-    const std::int32_t v = a[k];
-    std::size_t m = k;
-    while (m > 0 && a[m - 1] > v) {
-      a[m] = a[m - 1];
-      --m;
-    }
-    a[m] = v;
-    moves += k - m;
-    if (moves > budget) {
-      std::sort(a, a + n);
-      return;
-    }
-  }
-}
-
 }  // namespace
 
 SphNeighbours::SphNeighbours(const NeighbourParams& params) : params_(params) {
@@ -220,7 +195,8 @@ void SphNeighbours::query(const ParticleStore& ps, std::size_t i, ChunkBuffer& o
   }
   const std::int64_t nx = dims_[0], ny = dims_[1];
   // Rows of cells along x are consecutive keys, hence one contiguous range of sorted_; rows are
-  // visited in ascending key order, so with a cell-sorted store j comes out ascending.
+  // visited in ascending key order, so j comes out in cell order (ascending in a cell-sorted
+  // store).
   std::array<std::int32_t, 2 * (2 * kMaxReach + 1) * (2 * kMaxReach + 1)> rows;
   std::size_t num_rows = 0;
   std::size_t candidates = 0;
@@ -289,8 +265,9 @@ void SphNeighbours::query(const ParticleStore& ps, std::size_t i, ChunkBuffer& o
     }
   }
   out.used = first + cnt;
-  // a store not in cell order gives the candidates out of order: sort this particle's list
-  if constexpr (!Identity) sort_nearly_sorted(o, cnt);
+  // (no sort in a store not in cell order: the list stays in cell order, which is as fixed a
+  // function of the positions as ascending order. Why: sorting the lists of the thorax's
+  // lattice-ordered store took 60 % of its search; bench/README.md, "SPH")
 }
 
 void SphNeighbours::build(const ParticleStore& ps, Executor& ex) {

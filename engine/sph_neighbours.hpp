@@ -5,22 +5,26 @@
 // searched with a stencil of (2 reach + 1)^3 cells: by default c = R / 2 (reach 2, 125 cells,
 // fewer candidates than 27 cells of size R), or the requested size. The lists are full (i lists j
 // and j lists i): particle i's list holds every j != i with |x_i - x_j|^2 < R^2 at the build, in
-// ascending j, in CSR form (idx[ptr[i] .. ptr[i+1])).
+// the cell order of j (by cell key, z slowest and x fastest, then by index; ascending j in a
+// cell-sorted store), in CSR form (idx[ptr[i] .. ptr[i+1])).
 //
 // Passes (Executor timers): "sph.nbr.order" (a store not in cell order: the positions copied in
 // cell order), "sph.nbr.search" (the lists, per chunk), "sph.nbr.gather" (CSR).
 //
-// Determinism: each particle's list is a function of the positions only (the candidates come
-// from fixed cells, are filtered by one distance test and end sorted), and the lists are written
-// through per-chunk buffers with chunks fixed by `chunk`, so the result is bitwise identical for
-// any thread count, without atomics.
+// Determinism: each particle's list is a function of the positions and smoothing lengths at the
+// build only (the grid's origin is their bounding box, its cell size from h_max; the candidates
+// come from fixed cells in key order, each cell's in index order, and are filtered by one
+// distance test), and the lists are written through per-chunk buffers with chunks fixed by
+// `chunk`, so the result is bitwise identical for any thread count, without atomics. A restart
+// gets the same lists by building at the saved build positions (SphSystem::restore_state).
 //
 // Cell order: sort_permutation() returns the order by (cell index, current index); applying it
-// (apply_permutation, engine/particles.hpp) before build() puts neighbours close in memory and
-// makes the candidates come out already ascending (no per-list sort). A store not in cell order
-// (a run without SphOptions::sort_on_rebuild) is searched through a copy of the positions in
-// cell order, and each list is sorted (insertion sort: such stores are nearly in cell order, so
-// the lists nearly sorted; std::sort past 8 moves per entry).
+// (apply_permutation, engine/particles.hpp) before build() puts every cell's particles together
+// in memory, and the lists come out ascending. A store not in cell order (a run without
+// SphOptions::sort_on_rebuild, such as the solver's, whose lattice-filled stores keep the fill
+// order) is searched through a copy of the positions in cell order. Its lists are not sorted:
+// each stays in the cell order of its j (why: the sort took 60 % of the search in a
+// lattice-ordered store, and nothing needs ascending lists; bench/README.md, "SPH").
 //
 // Rebuild criterion: positions and h_max are kept at each build. A pair that is within the
 // support now was within R at the build if 2 d_max + support_factor (h_max - h_max_build) <= skin
@@ -103,9 +107,9 @@ class SphNeighbours {
   // [begin, end) of the particles (in sorted_) of the cells key0..key1 (consecutive along x).
   void row_range(std::int64_t key0, std::int64_t key1, std::int32_t& begin,
                  std::int32_t& end) const;
-  // Appends the list of particle i to out. Identity: the store is in cell order (sorted_ is the
-  // identity), so the candidates are read straight from the position arrays; otherwise from
-  // their copy in cell order (sorted_x_ ..), and the list is sorted afterwards.
+  // Appends the list of particle i to out, in cell order. Identity: the store is in cell order
+  // (sorted_ is the identity), so the candidates are read straight from the position arrays;
+  // otherwise from their copy in cell order (sorted_x_ ..), their indices from sorted_.
   struct ChunkBuffer {
     std::vector<std::int32_t> v;  // storage, grown on demand, never shrunk
     std::size_t used = 0;

@@ -410,7 +410,8 @@ def sph_lines(data):
     if not rows:
         return []
     out = ["## SPH (issue 5)", "",
-           "`BM_SphCycle`: a block of the mediastinum gel, the full SPH cycle (amortised "
+           "`BM_SphCycle`: a block of the mediastinum gel in its lattice fill order, as the "
+           "solver runs it, the full SPH cycle (amortised "
            "neighbour rebuild, rate, force, integration); ns per particle-cycle; target: at most "
            f"{SPH_TARGET:.0f} on 2 threads.", "",
            "| particles | threads | neighbours | rate | force | neighbour search | total | status |",

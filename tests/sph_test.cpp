@@ -246,17 +246,37 @@ std::vector<std::vector<std::int32_t>> brute_force(const ParticleStore& ps, doub
   return out;
 }
 
+// The lists of nb (built on ps) hold brute force's pairs, each list in the cell order of its
+// entries (by cell key, then index: the order of sort_permutation() on the same positions).
 void expect_equal_lists(const SphNeighbours& nb, const ParticleStore& ps) {
   const auto ref = brute_force(ps, nb.radius());
   ASSERT_EQ(nb.size(), ps.size());
   ASSERT_EQ(nb.ptr().size(), ps.size() + 1);
-  std::size_t total = 0;
+  SphNeighbours probe(nb.params());
+  const auto perm = probe.sort_permutation(ps);
+  std::vector<std::size_t> rank(ps.size());
+  for (std::size_t k = 0; k < perm.size(); ++k) rank[static_cast<std::size_t>(perm[k])] = k;
+  std::size_t total = 0, out_of_index_order = 0;
   for (std::size_t i = 0; i < ps.size(); ++i) {
     const auto l = nb.neighbours(i);
-    ASSERT_EQ(std::vector<std::int32_t>(l.begin(), l.end()), ref[i]) << "particle " << i;
+    std::vector<std::int32_t> v(l.begin(), l.end());
+    for (std::size_t k = 1; k < v.size(); ++k) {
+      ASSERT_LT(rank[static_cast<std::size_t>(v[k - 1])], rank[static_cast<std::size_t>(v[k])])
+          << "particle " << i << ": entries " << k - 1 << " and " << k << " not in cell order";
+      out_of_index_order += v[k - 1] > v[k] ? 1 : 0;
+    }
+    std::sort(v.begin(), v.end());
+    ASSERT_EQ(v, ref[i]) << "particle " << i;
     total += ref[i].size();
   }
   EXPECT_EQ(nb.num_entries(), total);
+  // in a cell-sorted store the cell order is the index order
+  bool cell_sorted = true;
+  for (std::size_t k = 0; k < perm.size() && cell_sorted; ++k)
+    cell_sorted = perm[k] == static_cast<std::int32_t>(k);
+  if (cell_sorted) {
+    EXPECT_EQ(out_of_index_order, 0u);
+  }
 }
 
 double h_max(const ParticleStore& ps) { return *std::max_element(ps.h.begin(), ps.h.end()); }
@@ -265,8 +285,8 @@ TEST(SphNeighbours, EqualBruteForce) {
   Executor ex(1);
   ParticleStore ps = random_particles(3000, 1);
   const double skin = 0.1 * h_max(ps);
-  // unsorted store (the lists must still come out ascending); cells of R, R / 2 (the default,
-  // 0) and 0.3 R (reach 4)
+  // unsorted store (the lists in cell order, not ascending); cells of R, R / 2 (the default, 0)
+  // and 0.3 R (reach 4)
   for (const double cell_frac : {1.0, 0.0, 0.3}) {
     NeighbourParams np;
     np.skin = skin;
@@ -290,9 +310,8 @@ TEST(SphNeighbours, EqualBruteForce) {
   expect_equal_lists(nb, ps);
 }
 
-// A store sorted by cell and then moved a little (the usual case of a run that does not sort on
-// rebuild): the search reads the positions through their copy in cell order and sorts each list
-// from nearly sorted candidates (engine/sph_neighbours.cpp); the lists must equal brute force.
+// A store sorted by cell and then moved a little: the search reads the positions through their
+// copy in cell order (engine/sph_neighbours.cpp); the lists must equal brute force, in cell order.
 TEST(SphNeighbours, NearlyCellOrderedStoreEqualsBruteForce) {
   Executor ex(2);
   ParticleStore ps = random_particles(3000, 4);
@@ -315,6 +334,35 @@ TEST(SphNeighbours, NearlyCellOrderedStoreEqualsBruteForce) {
     out_of_place += perm[k] != static_cast<std::int32_t>(k) ? 1 : 0;
   EXPECT_GT(out_of_place, ps.size() / 10);  // the store is no longer in cell order
   nb.build(ps, ex);
+  expect_equal_lists(nb, ps);
+}
+
+// The solver's case: a part filled on a lattice (x fastest, z slowest) and never sorted by cell,
+// then moved a little. Its lists are not ascending (the cell order of a lattice-ordered store
+// interleaves lattice planes and rows), and must still equal brute force, in cell order.
+TEST(SphNeighbours, LatticeFillOrderEqualsBruteForce) {
+  Executor ex(2);
+  ParticleStore ps;
+  LatticeFill f;
+  f.dx = 0.002;
+  f.density = 1000.0;
+  f.origin = {0.0003, -0.0002, 0.0001};
+  fill_box(ps, f, {0.0, 0.0, 0.0}, {0.03, 0.024, 0.02});
+  std::mt19937_64 rng(6);
+  std::uniform_real_distribution<double> move(-0.2 * f.dx, 0.2 * f.dx);
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    ps.x[i] += move(rng);
+    ps.y[i] += move(rng);
+    ps.z[i] += move(rng);
+  }
+  SphNeighbours nb(NeighbourParams{2.0, 0.2 * ps.h[0], 0.0, 128});
+  nb.build(ps, ex);
+  std::size_t descents = 0;
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    const auto l = nb.neighbours(i);
+    for (std::size_t k = 1; k < l.size(); ++k) descents += l[k - 1] > l[k] ? 1 : 0;
+  }
+  EXPECT_GT(descents, ps.size());  // the lists are not in index order: the test is not vacuous
   expect_equal_lists(nb, ps);
 }
 
@@ -480,8 +528,8 @@ TEST(SphNeighbours, ListsStayCompleteUntilTheCriterionTriggers) {
     const auto now = brute_force(ps, support);
     for (std::size_t i = 0; i < ps.size(); ++i) {
       const auto l = nb.neighbours(i);
-      for (const std::int32_t j : now[i])
-        ASSERT_TRUE(std::binary_search(l.begin(), l.end(), j)) << i << " " << j << " it " << it;
+      for (const std::int32_t j : now[i])  // (the lists are in cell order, not ascending)
+        ASSERT_TRUE(std::find(l.begin(), l.end(), j) != l.end()) << i << " " << j << " it " << it;
     }
   }
   EXPECT_GT(checked, 3);
