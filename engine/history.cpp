@@ -1,5 +1,7 @@
 #include "engine/history.hpp"
 
+#include "engine/shells.hpp"
+
 #include <stdexcept>
 #include <utility>
 
@@ -91,11 +93,33 @@ EnergyBalance HistoryRecorder::sample(Solver& s) {
     }
     double acc[6] = {0, 0, 0, 0, 0, 0};
     if (p.kind == ProbeKind::Stress) {
+      // the volume-weighted mean over the set; a shell's stress is its mean through the
+      // thickness (N / t) in global components, from its corotational frame at t_n, weighted
+      // by its volume A t (engine/shells.hpp)
       const ElementSet& es = m.registry.element_sets[static_cast<std::size_t>(p.set)];
       double vsum = 0.0;
       for (const ElementRef& r : es.elems) {
-        const HexGroup& g = m.groups[static_cast<std::size_t>(r.group)];
         const auto i = static_cast<std::size_t>(r.index);
+        if (r.group < 0) {
+          const ShellGroup& g = m.shells[static_cast<std::size_t>(-1 - r.group)];
+          double xs[4], ys[4], zs[4];
+          for (std::size_t k = 0; k < 4; ++k) {
+            double pos[3], vel[3];
+            s.node_state(static_cast<std::size_t>(g.conn[k][i]), pos, vel);
+            xs[k] = pos[0];
+            ys[k] = pos[1];
+            zs[k] = pos[2];
+          }
+          ShellFrame<double> f;
+          shell_frame(xs, ys, zs, f);
+          const Sym6<double> sig = shell_stress_global(g, i, -1, f);
+          const double v = g.area[i] * g.control.thickness;
+          const double* sv = &sig.xx;
+          for (std::size_t c = 0; c < 6; ++c) acc[c] += v * sv[c];
+          vsum += v;
+          continue;
+        }
+        const HexGroup& g = m.groups[static_cast<std::size_t>(r.group)];
         for (std::size_t c = 0; c < 6; ++c) acc[c] += g.vol[i] * g.sig[c][i];
         vsum += g.vol[i];
       }

@@ -1,5 +1,7 @@
 // engine/history.hpp -- time histories: the energy balance at every sample plus chosen probes
-// (node-set mean displacement and velocity, node-set reaction force, element-set mean stress).
+// (node-set mean displacement and velocity, node-set reaction force, element-set mean stress:
+// volume-weighted, hexahedra and shells, a shell's stress its mean through the thickness in
+// global axes).
 // Each column has a name and a unit; the io layer writes them (CSV header "name [unit]").
 #pragma once
 

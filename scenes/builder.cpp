@@ -150,26 +150,42 @@ NodeSet select_nodes(const Model& m, const NodeSetSpec& s,
   return ns;
 }
 
+// Whether element e (connectivity conn) of a set's parts has its centroid in the set's box (or
+// the set has no box).
+template <std::size_t N>
+bool centroid_selected(const Model& m, const ElementSetSpec& s,
+                       const std::array<AlignedVector<std::int32_t>, N>& conn, std::size_t e) {
+  if (!s.box) return true;
+  double c[3] = {0, 0, 0};
+  for (std::size_t k = 0; k < N; ++k) {
+    const auto n = static_cast<std::size_t>(conn[k][e]);
+    c[0] += m.nodes.x0[n] / static_cast<double>(N);
+    c[1] += m.nodes.y0[n] / static_cast<double>(N);
+    c[2] += m.nodes.z0[n] / static_cast<double>(N);
+  }
+  return in_box(*s.box, c[0], c[1], c[2]);
+}
+
 ElementSet select_elements(const Model& m, const ElementSetSpec& s) {
   ElementSet es;
   es.name = s.name;
+  const auto selected_part = [&](int part) {
+    return s.parts.empty() || std::find(s.parts.begin(), s.parts.end(), part) != s.parts.end();
+  };
   for (std::size_t gi = 0; gi < m.groups.size(); ++gi) {
     const HexGroup& g = m.groups[gi];
-    if (!s.parts.empty() && std::find(s.parts.begin(), s.parts.end(), g.part) == s.parts.end())
-      continue;
-    for (std::size_t e = 0; e < g.num_elem; ++e) {
-      if (s.box) {
-        double c[3] = {0, 0, 0};
-        for (std::size_t k = 0; k < 8; ++k) {
-          const auto n = static_cast<std::size_t>(g.conn[k][e]);
-          c[0] += 0.125 * m.nodes.x0[n];
-          c[1] += 0.125 * m.nodes.y0[n];
-          c[2] += 0.125 * m.nodes.z0[n];
-        }
-        if (!in_box(*s.box, c[0], c[1], c[2])) continue;
-      }
-      es.elems.push_back({static_cast<int>(gi), static_cast<std::int32_t>(e)});
-    }
+    if (!selected_part(g.part)) continue;
+    for (std::size_t e = 0; e < g.num_elem; ++e)
+      if (centroid_selected(m, s, g.conn, e))
+        es.elems.push_back({static_cast<int>(gi), static_cast<std::int32_t>(e)});
+  }
+  // shells (ElementRef group -1 - shell group)
+  for (std::size_t si = 0; si < m.shells.size(); ++si) {
+    const ShellGroup& g = m.shells[si];
+    if (!selected_part(g.part)) continue;
+    for (std::size_t e = 0; e < g.num_elem; ++e)
+      if (centroid_selected(m, s, g.conn, e))
+        es.elems.push_back({-1 - static_cast<int>(si), static_cast<std::int32_t>(e)});
   }
   if (es.elems.empty()) fail(s.loc, "element set '" + s.name + "' selects no element");
   return es;

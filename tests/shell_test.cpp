@@ -12,6 +12,7 @@
 #include <random>
 
 #include "engine/error.hpp"
+#include "engine/history.hpp"
 #include "engine/passes.hpp"
 #include "engine/shells.hpp"
 #include "engine/simd.hpp"
@@ -1043,6 +1044,78 @@ TEST(ShellScene, BadShellPartsNameFileLineAndKey) {
         << w;
     EXPECT_NE(w.find("shell element 77 of part 'flap'"), std::string::npos) << w;
   }
+}
+
+// Stress histories of shells: a steel plate in the y-z plane (normal x) whose nodes all move
+// with v_z = a z, so that every shell is stretched along z at the rate a with the y strain held:
+// the mean stress (N / t) in global components is the plane-stress state
+// sigma_zz = E / (1 - nu^2) eps, sigma_yy = nu sigma_zz, eps = ln(1 + a t), nothing else. An
+// element set over the plate and a brick beside it takes both element kinds.
+TEST(ShellOutput, StressHistoryOfAShellSetIsTheMembraneStressInGlobalAxes) {
+  const std::string scene = R"(
+[scene]
+title = "shell stress history"
+[run]
+end_time = "0.2 ms"
+[materials.steel]
+model = "elastic"
+density = "7800 kg/m^3"
+young_modulus = "200 GPa"
+poisson_ratio = 0.3
+[parts.plate]
+material = "steel"
+element = "shell"
+thickness = "1 mm"
+plate = { origin = ["0 mm", "0 mm", "0 mm"], edge1 = ["0 mm", "100 mm", "0 mm"], edge2 = ["0 mm", "0 mm", "100 mm"], divisions = [4, 4] }
+[parts.brick]
+material = "steel"
+block = { origin = ["200 mm", "0 mm", "0 mm"], size = ["10 mm", "10 mm", "10 mm"], divisions = [1, 1, 1] }
+[node_sets.plate_all]
+part = "plate"
+all = true
+[element_sets.plate]
+part = "plate"
+[element_sets.upper]
+part = ["plate", "brick"]
+box = { min = ["-1 m", "-1 m", "50 mm"], max = ["1 m", "1 m", "1 m"] }
+[[boundary]]
+node_set = "plate_all"
+type = "velocity"
+gradient = [["0 1/s", "0 1/s", "0 1/s"], ["0 1/s", "0 1/s", "0 1/s"], ["0 1/s", "0 1/s", "0.5 1/s"]]
+origin = ["0 mm", "0 mm", "0 mm"]
+rotations = "xyz"
+[[history]]
+quantity = "stress"
+element_set = "plate"
+components = "xx yy zz xy yz zx"
+)";
+  BuiltScene sc = build_scene(read_scene_string(scene, "shell_history.toml"));
+  Model& m = sc.model;
+  // the sets: every shell of the plate; the upper half of it (centroids above z = 50 mm) and
+  // the brick (its centroid at z = 5 mm is below: not taken)
+  ASSERT_EQ(m.registry.element_sets.size(), 2u);
+  EXPECT_EQ(m.registry.element_sets[0].elems.size(), 16u);
+  EXPECT_EQ(m.registry.element_sets[1].elems.size(), 8u);
+  for (const ElementRef& r : m.registry.element_sets[0].elems) EXPECT_EQ(r.group, -1);
+  Executor exec(1);
+  Solver s(m, exec, sc.options);
+  HistoryRecorder hist;
+  for (const HistoryProbe& p : sc.probes) hist.add_probe(p);
+  const int c_zz = hist.column("plate.szz"), c_yy = hist.column("plate.syy");
+  ASSERT_GE(c_zz, 0);
+  ASSERT_GE(c_yy, 0);
+  while (!s.finished()) s.step();
+  hist.sample(s);
+  const std::size_t row = hist.num_rows() - 1;
+  const double t = hist.at(row, static_cast<std::size_t>(hist.column("time")));
+  ASSERT_GT(t, 0.19e-3);
+  const double e = 200e9, nu = 0.3, eps = std::log1p(0.5 * t);
+  const double szz = e / (1.0 - nu * nu) * eps;
+  EXPECT_NEAR(hist.at(row, static_cast<std::size_t>(c_zz)), szz, 2e-3 * szz);
+  EXPECT_NEAR(hist.at(row, static_cast<std::size_t>(c_yy)), nu * szz, 2e-3 * szz);
+  for (const char* other : {"plate.sxx", "plate.sxy", "plate.syz", "plate.szx"})
+    EXPECT_NEAR(hist.at(row, static_cast<std::size_t>(hist.column(other))), 0.0, 1e-6 * szz)
+        << other;
 }
 
 TEST(ShellOutput, FieldOutputWritesQuads) {
