@@ -1,9 +1,9 @@
 #include "engine/history.hpp"
 
-#include "engine/shells.hpp"
-
 #include <stdexcept>
 #include <utility>
+
+#include "engine/shells.hpp"
 
 namespace blunt {
 
