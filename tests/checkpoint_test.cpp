@@ -775,6 +775,48 @@ TEST_F(CheckpointCli, StopAndRestartGiveTheUninterruptedHistories) {
   EXPECT_TRUE(read_file(dir_ / "part" / "histories.csv") == a);
 }
 
+// --end-time runs past the scene's end without changing the scene text, so a checkpoint taken
+// before the scene's end continues to the new end bit for bit as a run that had --end-time from
+// the start; one taken at the scene's end continues from there (its histories so far kept); an
+// end time not after the checkpoint's time is refused.
+TEST_F(CheckpointCli, EndTimeContinuesARunPastTheScenesEnd) {
+  write_scene("s.toml", kCliScene);  // end_time 0.4 ms, histories every 1 us
+  const auto run_ok = [&](const std::string& args) {
+    const Proc p = blunt(args);
+    EXPECT_EQ(p.rc, 0) << args << "\n" << p.output;
+    return p.rc == 0;
+  };
+  ASSERT_TRUE(run_ok("run s.toml -o long -q --end-time \"0.6 ms\""));
+  ASSERT_TRUE(run_ok("run s.toml -o part -q --stop-at-cycle 30"));
+  ASSERT_TRUE(
+      run_ok("run s.toml -o rest -q -t 2 --restart part/checkpoint.h5 --end-time \"0.6 ms\""));
+  const std::string a = read_file(dir_ / "long" / "histories.csv");
+  EXPECT_TRUE(a == read_file(dir_ / "rest" / "histories.csv")) << "histories.csv differ";
+  const auto last_time = [&](const char* run) {  // the first column of the last row
+    std::string text = read_file(dir_ / run / "histories.csv");
+    while (!text.empty() && text.back() == '\n') text.pop_back();
+    return std::stod(text.substr(text.rfind('\n') + 1));
+  };
+  EXPECT_NEAR(last_time("long"), 0.6e-3, 1e-12);
+  // from the end of the scene's run to the new end: the rows up to 0.4 ms are the run's own
+  ASSERT_TRUE(run_ok("run s.toml -o full -q"));
+  ASSERT_TRUE(run_ok("run s.toml -o ext -q --restart full/checkpoint.h5 --end-time \"0.6 ms\""));
+  const std::string f = read_file(dir_ / "full" / "histories.csv");
+  const std::string e = read_file(dir_ / "ext" / "histories.csv");
+  ASSERT_GT(e.size(), f.size());
+  EXPECT_EQ(e.substr(0, f.size()), f);
+  EXPECT_NEAR(last_time("ext"), 0.6e-3, 1e-12);
+  // not after the checkpoint's time, or not a time
+  const Proc early =
+      blunt("run s.toml -o out -q --restart full/checkpoint.h5 --end-time \"0.3 ms\"");
+  EXPECT_EQ(early.rc, 2) << early.output;
+  EXPECT_NE(early.output.find("--end-time"), std::string::npos) << early.output;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+  const Proc unit = blunt("run s.toml -o out -q --end-time \"0.6 mm\"");
+  EXPECT_EQ(unit.rc, 2) << unit.output;
+  EXPECT_NE(unit.output.find("--end-time"), std::string::npos) << unit.output;
+}
+
 TEST_F(CheckpointCli, BadCheckpointsExitWithCode2AndWriteNothing) {
   write_scene("s.toml", kCliScene);
   std::ofstream(dir_ / "bad.h5", std::ios::binary) << std::string(1000, '\0');

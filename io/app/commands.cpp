@@ -304,6 +304,11 @@ int execute_run(const RunArgs& a, RunRecord* record) {
       if (checkpoint_interval < 0.0)
         throw InputError("error: --checkpoint-interval must not be negative");
     }
+    if (!a.end_time.empty()) {
+      const double t_end = quantity_arg(a.end_time, units::kTime, "--end-time");
+      if (!(t_end > 0.0)) throw InputError("error: --end-time must be positive");
+      scene.options.t_end = t_end;  // (the history interval stays the scene's)
+    }
     for (const std::string& w : spec.warnings) fmt::print(stderr, "{}\n", w);
     fmt::print(stderr, "blunt run {}: {}\n", a.scene, model_line(scene.model));
     fmt::print(stderr, "end time {:.6g} s, {} thread(s)\n", scene.options.t_end, a.threads);
@@ -351,6 +356,11 @@ int execute_run(const RunArgs& a, RunRecord* record) {
       run.restart(a.restart);
       fmt::print(stderr, "restart from {}: time {:.6g} s, cycle {}\n", a.restart,
                  run.solver().time(), run.solver().cycle());
+      if (!a.end_time.empty() && !(scene.options.t_end > run.solver().time()))
+        throw InputError(fmt::format(
+            "error: --end-time {} ({:.6g} s) is not after the time of the checkpoint {} "
+            "({:.6g} s)",
+            a.end_time, scene.options.t_end, a.restart, run.solver().time()));
     }
     fs::remove_all(tmp);
     fs::create_directories(tmp);

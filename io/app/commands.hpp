@@ -17,6 +17,9 @@ struct RunArgs {
   std::string restart;              // checkpoint to resume from (empty: start at t = 0)
   std::string checkpoint_interval;  // overrides [output] checkpoint_interval, e.g. "1 ms"
   std::int64_t stop_at_cycle = -1;  // stop after this cycle, writing a checkpoint (-1: never)
+  // run to this time instead of the scene's run.end_time, e.g. "12 ms" (empty: the scene's);
+  // not part of the scene text, so a restart may take it to continue a run past its end
+  std::string end_time;
   std::vector<std::string> sets;    // scene overrides "key=value" (io/scene_reader.hpp)
   std::string corridors;            // corridor directory for a thorax impact (io/corridor.hpp)
   bool plots = true;                // a thorax impact's PNG plots (scripts/plot_case.py)

@@ -23,6 +23,10 @@ int main(int argc, char** argv) {
                    "stop after this cycle, writing a checkpoint to resume from")
       ->check(CLI::NonNegativeNumber);
 
+  run_cmd->add_option("--end-time", run.end_time,
+                      "run to this time instead of the scene's run.end_time, e.g. \"12 ms\" "
+                      "(with --restart: continue a run past its end; the scene's history "
+                      "interval is kept)");
   run_cmd->add_option("--set", run.sets,
                       "override a scene value, key=value (e.g. thorax.resolution=coarse); "
                       "repeatable");
