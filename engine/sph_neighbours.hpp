@@ -129,8 +129,8 @@ class SphNeighbours {
   std::vector<std::int64_t> key_;         // cell key of each particle
   std::vector<std::int32_t> cell_ix_;     // cell coordinates of each particle, 3 per particle
   std::vector<std::int32_t> sorted_;      // particles by (cell key, index)
-  // the positions in that order (a store not in cell order only; written by build()), m: a
-  // row's candidates are then consecutive in memory, as in a cell-ordered store
+  // the positions (m) in that order, for a store not in cell order only (written by build()):
+  // a row's candidates are then consecutive in memory, as in a cell-ordered store
   AlignedVector<double> sorted_x_, sorted_y_, sorted_z_;
   std::vector<std::int32_t> cell_start_;  // dense: sorted_ range of cell k
   std::vector<std::int64_t> occ_key_;     // sparse: occupied cell keys, ascending
